@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.16)
+project(kdem VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(KDEM_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(KDEM_BUILD_PERF "Build the benchmarks in perf/" ON)
+
+find_package(Kokkos 3.4 REQUIRED)
+message(STATUS "kdem: Kokkos ${Kokkos_VERSION} from ${Kokkos_DIR}")
+
+# Version and git hash for provenance.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE KDEM_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT KDEM_GIT_HASH)
+  set(KDEM_GIT_HASH "unknown")
+endif()
+configure_file(src/kdem/version.hpp.in ${CMAKE_BINARY_DIR}/generated/kdem/version.hpp @ONLY)
+
+# kernels/: device code, depends on Kokkos and nothing else.
+add_library(kdem_kernels INTERFACE)
+target_include_directories(kdem_kernels INTERFACE ${CMAKE_SOURCE_DIR}/kernels)
+target_link_libraries(kdem_kernels INTERFACE Kokkos::kokkos)
+
+# Each kernel header must compile on its own with only Kokkos on the include path.
+file(GLOB KDEM_KERNEL_HEADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/kdem/*.hpp)
+set(KDEM_KERNEL_CHECK_SOURCES)
+foreach(h ${KDEM_KERNEL_HEADERS})
+  get_filename_component(name ${h} NAME_WE)
+  set(src ${CMAKE_BINARY_DIR}/kernel_header_check/${name}.cpp)
+  file(WRITE ${src} "#include \"kdem/${name}.hpp\"\n")
+  list(APPEND KDEM_KERNEL_CHECK_SOURCES ${src})
+endforeach()
+add_library(kdem_kernel_header_check OBJECT ${KDEM_KERNEL_CHECK_SOURCES})
+target_link_libraries(kdem_kernel_header_check PRIVATE kdem_kernels)
+
+# src/: host modules (config, scene, driver, output).
+find_path(TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
+find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+add_library(kdem_core
+  src/kdem/config_reader.cpp
+  src/kdem/scene_config.cpp
+  src/kdem/scene.cpp
+  src/kdem/simulation.cpp
+  src/kdem/runner.cpp)
+target_include_directories(kdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${TOMLPP_INCLUDE_DIR})
+target_link_libraries(kdem_core PUBLIC kdem_kernels)
+target_compile_options(kdem_core PRIVATE -Wall -Wextra)
+
+add_executable(kdem apps/kdem.cpp)
+target_include_directories(kdem PRIVATE ${CLI11_INCLUDE_DIR})
+target_link_libraries(kdem PRIVATE kdem_core)
+
+if(KDEM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(KDEM_BUILD_PERF)
+  add_subdirectory(perf)
+endif()

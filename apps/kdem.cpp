@@ -1,0 +1,62 @@
+// kdem: the command-line entry point. Exit status: 0 success, 2 bad input, 1 failed run.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "kdem/config_reader.hpp"
+#include "kdem/kokkos_session.hpp"
+#include "kdem/runner.hpp"
+#include "kdem/scene_config.hpp"
+#include "kdem/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"kdem: discrete element simulations of granular flow (Kokkos)"};
+  app.set_version_flag("--version", std::string("kdem ") + kdem::kVersion + " (" + kdem::kGitHash + ")");
+  app.require_subcommand(1);
+
+  std::string config_path, out_dir = "kdem-out";
+  int threads = 0;
+  bool quiet = false;
+  CLI::App* run = app.add_subcommand("run", "Run the scene described by a TOML config");
+  run->add_option("config", config_path, "Scene config (TOML)")->required();
+  run->add_option("--out", out_dir, "Output directory (created if missing)");
+  run->add_option("--threads", threads, "Threads for the OpenMP backend (default: all)")->check(CLI::Range(1, 4096));
+  run->add_flag("--quiet", quiet, "No progress line");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  // Validate the config before starting Kokkos, so bad input never pays for (or crashes in) set-up.
+  kdem::SceneConfig config;
+  try {
+    config = kdem::load_scene_config(config_path);
+  } catch (const kdem::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+
+  kdem::KokkosSession kokkos(threads);
+  try {
+    kdem::RunOptions options;
+    options.out_dir = out_dir;
+    options.progress = !quiet;
+    const kdem::RunResult r = kdem::run_scene(config, options);
+    std::printf("kdem run: %ld steps, %d particles, %.2f s, %.3g particle-steps/s; output in %s\n", r.steps,
+                r.particles, r.wall_seconds, r.particle_steps_per_second, out_dir.c_str());
+    return 0;
+  } catch (const kdem::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "config error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "kdem run failed: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,91 @@
+#pragma once
+// Plane walls: half-spaces of any orientation, optionally bounded to a strip so that a hopper side
+// wall ends at the orifice. Contacts use the particle contact law with the wall as a partner of
+// infinite mass (m_eff = m_i), with per-particle, per-wall history.
+#include "kdem/contact_hooke_history.hpp"
+#include "kdem/particles.hpp"
+
+namespace kdem {
+
+struct PlaneWall {
+  Vec3 point;      // a point on the plane
+  Vec3 normal;     // unit normal, pointing into the region where particles live
+  int bounded;     // 1: the wall is the strip point + s * along with s in [s_lo, s_hi]
+  Vec3 along;      // unit in-plane direction of the bound (perpendicular to normal)
+  double s_lo, s_hi;
+  HookeParams contact;  // same spring-dashpot as particles, with the wall's own friction
+  int active;      // a closed gate is active, an open one is not
+};
+
+// Branch vector from the nearest wall point to x, and whether x is in front of the wall.
+KOKKOS_INLINE_FUNCTION bool wall_branch(const PlaneWall& w, const Vec3& x, Vec3& del) {
+  const Vec3 rel = x - w.point;
+  const double h = dot(rel, w.normal);
+  if (h <= 0.0) return false;  // behind the plane: no contact (as a LAMMPS plane region)
+  del = h * w.normal;
+  if (w.bounded) {
+    const double s = dot(rel, w.along);
+    const double beyond = s < w.s_lo ? s - w.s_lo : (s > w.s_hi ? s - w.s_hi : 0.0);
+    if (beyond != 0.0) del += beyond * w.along;  // past the end: contact with the edge line
+  }
+  return true;
+}
+
+using WallView = Kokkos::View<PlaneWall*, MemSpace>;
+
+// Adds wall forces and torques. wall_history is (n, nwalls, 3); empty when no wall has friction.
+template <bool Friction>
+void add_wall_forces(const Particles& p, const WallView& walls, int nwalls, const HistoryView& wall_history,
+                     double dt, bool update_history) {
+  auto x = p.x;
+  auto v = p.v;
+  auto omega = p.omega;
+  auto f = p.f;
+  auto torque = p.torque;
+  auto radius = p.radius;
+  auto mass = p.mass;
+  auto hist = wall_history;
+  auto wl = walls;
+  Kokkos::parallel_for(
+      Friction ? "kdem::wall_forces<friction>" : "kdem::wall_forces<frictionless>",
+      Kokkos::RangePolicy<ExecSpace>(0, p.n), KOKKOS_LAMBDA(int i) {
+        const Vec3 xi = load3(x, i);
+        const double ri = radius(i);
+        Vec3 fi = {0.0, 0.0, 0.0};
+        Vec3 lever = {0.0, 0.0, 0.0};
+        bool touched = false;
+        for (int w = 0; w < nwalls; ++w) {
+          const PlaneWall& wall = wl(w);
+          Vec3 del;
+          const bool in_front = wall.active && wall_branch(wall, xi, del);
+          const double rsq = in_front ? dot(del, del) : 0.0;
+          if (!in_front || rsq >= ri * ri) {
+            if (Friction)
+              for (int a = 0; a < 3; ++a) hist(i, w, a) = 0.0;
+            continue;
+          }
+          Vec3 shear = {0.0, 0.0, 0.0};
+          Vec3 w_sum = {0.0, 0.0, 0.0};
+          if (Friction) {
+            shear = {hist(i, w, 0), hist(i, w, 1), hist(i, w, 2)};
+            w_sum = ri * load3(omega, i);
+          }
+          const ContactForce cf = hooke_history_contact<Friction>(wall.contact, del, rsq, ri, load3(v, i), w_sum,
+                                                                  mass(i), dt, update_history, shear);
+          fi += cf.force;
+          touched = true;
+          if (Friction) {
+            lever += cf.torque_lever;
+            hist(i, w, 0) = shear.x;
+            hist(i, w, 1) = shear.y;
+            hist(i, w, 2) = shear.z;
+          }
+        }
+        if (touched) {
+          store3(f, i, load3(f, i) + fi);
+          if (Friction) store3(torque, i, load3(torque, i) - ri * lever);
+        }
+      });
+}
+
+}  // namespace kdem

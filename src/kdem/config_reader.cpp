@@ -1,0 +1,307 @@
+#include "kdem/config_reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace kdem {
+
+bool Range::contains(double v) const {
+  if (std::isnan(v)) return false;
+  if (lo_open ? !(v > lo) : !(v >= lo)) return false;
+  if (hi_open ? !(v < hi) : !(v <= hi)) return false;
+  return true;
+}
+
+std::string Range::describe() const {
+  std::ostringstream s;
+  const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
+  if (has_lo && has_hi) {
+    s << "in " << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
+  } else if (has_lo) {
+    s << (lo_open ? "> " : ">= ") << lo;
+  } else if (has_hi) {
+    s << (hi_open ? "< " : "<= ") << hi;
+  } else {
+    s << "a finite number";
+  }
+  return s.str();
+}
+
+namespace {
+
+std::string render(const toml::node& n) {
+  std::ostringstream s;
+  if (auto v = n.as_string())
+    s << '"' << v->get() << '"';
+  else if (n.is_table())
+    s << "a table";
+  else if (n.is_array_of_tables())
+    s << "an array of tables";
+  else
+    n.visit([&](auto&& v) { s << v; });
+  return s.str();
+}
+
+const char* type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::table: return "a table";
+    default: return "a date/time";
+  }
+}
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::optional<double> as_number(const toml::node& n) {
+  if (auto i = n.as_integer()) return static_cast<double>(i->get());
+  if (auto f = n.as_floating_point()) return f->get();
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string nearest_key(const std::string& key, const std::vector<std::string>& known) {
+  std::string best;
+  size_t best_d = std::numeric_limits<size_t>::max();
+  for (const auto& k : known) {
+    const size_t d = edit_distance(key, k);
+    if (d < best_d) best_d = d, best = k;
+  }
+  return best_d <= std::max<size_t>(2, key.size() / 3) ? best : std::string();
+}
+
+TableReader::TableReader(const toml::table& table, std::string path, toml::table& resolved)
+    : table_(&table), path_(std::move(path)), resolved_(&resolved) {}
+
+std::string TableReader::qualified(const std::string& key) const {
+  return path_.empty() ? key : "[" + path_ + "]." + key;
+}
+
+void TableReader::fail(const std::string& key, const std::string& message) const {
+  throw ConfigError("config error: " + qualified(key) + ": " + message);
+}
+
+bool TableReader::has(const std::string& key) const { return table_->contains(key); }
+
+double TableReader::number(const std::string& key, Range range, std::optional<double> fallback) {
+  used_.push_back(key);
+  double value;
+  if (const toml::node* n = table_->get(key)) {
+    auto v = as_number(*n);
+    if (!v) fail(key, render(*n) + " is " + type_name(*n) + "; expected a number " + range.describe());
+    value = *v;
+  } else if (fallback) {
+    value = *fallback;
+  } else {
+    fail(key, "missing; required, a number " + range.describe());
+  }
+  if (!range.contains(value)) {
+    std::ostringstream s;
+    s << value << " is out of range; allowed: " << range.describe();
+    fail(key, s.str());
+  }
+  resolved_->insert_or_assign(key, value);
+  return value;
+}
+
+long TableReader::integer(const std::string& key, Range range, std::optional<long> fallback) {
+  used_.push_back(key);
+  long value;
+  if (const toml::node* n = table_->get(key)) {
+    auto v = n->as_integer();
+    if (!v) fail(key, render(*n) + " is " + type_name(*n) + "; expected an integer " + range.describe());
+    value = static_cast<long>(v->get());
+  } else if (fallback) {
+    value = *fallback;
+  } else {
+    fail(key, "missing; required, an integer " + range.describe());
+  }
+  if (!range.contains(static_cast<double>(value))) {
+    std::ostringstream s;
+    s << value << " is out of range; allowed: " << range.describe();
+    fail(key, s.str());
+  }
+  resolved_->insert_or_assign(key, static_cast<int64_t>(value));
+  return value;
+}
+
+bool TableReader::boolean(const std::string& key, std::optional<bool> fallback) {
+  used_.push_back(key);
+  bool value;
+  if (const toml::node* n = table_->get(key)) {
+    auto v = n->as_boolean();
+    if (!v) fail(key, render(*n) + " is " + type_name(*n) + "; expected true or false");
+    value = v->get();
+  } else if (fallback) {
+    value = *fallback;
+  } else {
+    fail(key, "missing; required, true or false");
+  }
+  resolved_->insert_or_assign(key, value);
+  return value;
+}
+
+std::string TableReader::string(const std::string& key, const std::vector<std::string>& allowed,
+                                std::optional<std::string> fallback) {
+  used_.push_back(key);
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + ("\"" + a + "\"");
+  std::string value;
+  if (const toml::node* n = table_->get(key)) {
+    auto v = n->as_string();
+    if (!v) fail(key, render(*n) + " is " + type_name(*n) + "; expected a string");
+    value = v->get();
+  } else if (fallback) {
+    value = *fallback;
+  } else {
+    fail(key, "missing; required, a string");
+  }
+  if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), value) == allowed.end())
+    fail(key, "\"" + value + "\" is not allowed; allowed: " + list);
+  resolved_->insert_or_assign(key, value);
+  return value;
+}
+
+std::array<double, 3> TableReader::vec3(const std::string& key, std::optional<std::array<double, 3>> fallback) {
+  used_.push_back(key);
+  std::array<double, 3> value{};
+  if (const toml::node* n = table_->get(key)) {
+    const toml::array* arr = n->as_array();
+    if (!arr || arr->size() != 3) fail(key, render(*n) + " is not an array of 3 numbers [x, y, z]");
+    for (size_t a = 0; a < 3; ++a) {
+      auto v = as_number(*arr->get(a));
+      if (!v || !std::isfinite(*v)) fail(key, render(*n) + " is not an array of 3 finite numbers [x, y, z]");
+      value[a] = *v;
+    }
+  } else if (fallback) {
+    value = *fallback;
+  } else {
+    fail(key, "missing; required, an array of 3 numbers [x, y, z]");
+  }
+  toml::array out;
+  for (double v : value) out.push_back(v);
+  resolved_->insert_or_assign(key, std::move(out));
+  return value;
+}
+
+std::array<bool, 3> TableReader::bool3(const std::string& key, std::optional<std::array<bool, 3>> fallback) {
+  used_.push_back(key);
+  std::array<bool, 3> value{};
+  if (const toml::node* n = table_->get(key)) {
+    const toml::array* arr = n->as_array();
+    if (!arr || arr->size() != 3) fail(key, render(*n) + " is not an array of 3 booleans");
+    for (size_t a = 0; a < 3; ++a) {
+      auto v = arr->get(a)->as_boolean();
+      if (!v) fail(key, render(*n) + " is not an array of 3 booleans");
+      value[a] = v->get();
+    }
+  } else if (fallback) {
+    value = *fallback;
+  } else {
+    fail(key, "missing; required, an array of 3 booleans");
+  }
+  toml::array out;
+  for (bool v : value) out.push_back(v);
+  resolved_->insert_or_assign(key, std::move(out));
+  return value;
+}
+
+std::vector<double> TableReader::numbers(const std::string& key, Range range, std::vector<double> fallback) {
+  used_.push_back(key);
+  std::vector<double> value = fallback;
+  if (const toml::node* n = table_->get(key)) {
+    const toml::array* arr = n->as_array();
+    if (!arr) fail(key, render(*n) + " is not an array of numbers");
+    value.clear();
+    for (size_t a = 0; a < arr->size(); ++a) {
+      auto v = as_number(*arr->get(a));
+      if (!v || !range.contains(*v)) fail(key, "element " + std::to_string(a) + " must be a number " + range.describe());
+      value.push_back(*v);
+    }
+  }
+  toml::array out;
+  for (double v : value) out.push_back(v);
+  resolved_->insert_or_assign(key, std::move(out));
+  return value;
+}
+
+TableReader TableReader::table(const std::string& key, bool required) {
+  used_.push_back(key);
+  const toml::node* n = table_->get(key);
+  const std::string sub = path_.empty() ? key : path_ + "." + key;
+  auto& res = *resolved_->insert_or_assign(key, toml::table{}).first->second.as_table();
+  if (!n) {
+    if (required) fail(key, "missing; required table [" + sub + "]");
+    owned_empty_.push_back(std::make_shared<toml::table>());
+    return TableReader(*owned_empty_.back(), sub, res);
+  }
+  if (!n->is_table()) fail(key, render(*n) + " is " + type_name(*n) + "; expected a table [" + sub + "]");
+  return TableReader(*n->as_table(), sub, res);
+}
+
+std::vector<TableReader> TableReader::tables(const std::string& key) {
+  used_.push_back(key);
+  std::vector<TableReader> out;
+  const toml::node* n = table_->get(key);
+  if (!n) return out;
+  const toml::array* arr = n->as_array();
+  if (!arr || !arr->is_array_of_tables()) fail(key, "expected an array of tables ([[" + key + "]] blocks)");
+  auto& res = *resolved_->insert_or_assign(key, toml::array{}).first->second.as_array();
+  for (size_t k = 0; k < arr->size(); ++k) {
+    res.push_back(toml::table{});
+    out.emplace_back(*arr->get(k)->as_table(), key + "[" + std::to_string(k) + "]", *res.back().as_table());
+  }
+  return out;
+}
+
+void TableReader::finish() const {
+  for (const auto& [k, v] : *table_) {
+    const std::string key(k.str());
+    if (std::find(used_.begin(), used_.end(), key) != used_.end()) continue;
+    const std::string guess = nearest_key(key, used_);
+    fail(key, "unknown key" + (guess.empty() ? std::string() : "; did you mean \"" + guess + "\"?") +
+                  " (known here: " + [&] {
+                    std::string s;
+                    for (const auto& u : used_) s += (s.empty() ? "" : ", ") + u;
+                    return s;
+                  }() + ")");
+  }
+}
+
+std::unique_ptr<toml::table> parse_toml(const std::string& text, const std::string& source_name) {
+  try {
+    return std::make_unique<toml::table>(toml::parse(text, source_name));
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << "config error: " << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column
+      << ": TOML syntax: " << e.description();
+    throw ConfigError(s.str());
+  }
+}
+
+std::string to_toml_string(const toml::table& t) {
+  std::ostringstream s;
+  s << t << "\n";
+  return s.str();
+}
+
+}  // namespace kdem

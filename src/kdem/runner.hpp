@@ -1,0 +1,32 @@
+#pragma once
+// `kdem run`: builds the scene of a config, runs it with progress, and writes the output folder.
+#include <string>
+
+#include "kdem/box.hpp"
+#include "kdem/particles.hpp"
+#include "kdem/scene_config.hpp"
+
+namespace kdem {
+
+struct RunOptions {
+  std::string out_dir = "kdem-out";
+  bool progress = true;
+};
+
+struct RunResult {
+  long steps = 0;
+  int particles = 0;
+  double wall_seconds = 0.0;
+  double particle_steps_per_second = 0.0;
+};
+
+// Output: config.resolved.toml, thermo.csv, particles_<step>.csv snapshots (wrapped positions,
+// sorted by id, %.17g), particles_final.csv and run.json with provenance and throughput.
+RunResult run_scene(const SceneConfig& config, const RunOptions& options);
+
+// Writes a particle table (sorted by id, periodic coordinates wrapped) at full precision.
+void write_particles_csv(const std::string& path, const HostParticles& p, const Box& box);
+
+std::string provenance_json();
+
+}  // namespace kdem

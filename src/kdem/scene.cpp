@@ -1,0 +1,121 @@
+#include "kdem/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "kdem/config_reader.hpp"
+#include "kdem/random.hpp"
+
+namespace kdem {
+
+EngineSettings engine_settings(const SceneConfig& c) {
+  EngineSettings s;
+  for (int a = 0; a < 3; ++a) {
+    s.box.lo[a] = c.lo[a];
+    s.box.hi[a] = c.hi[a];
+    s.box.periodic[a] = c.periodic[a];
+  }
+  s.contact = {c.kn, c.kt, c.gamma_n, c.gamma_t, c.mu};
+  s.gravity = {c.gravity[0], c.gravity[1], c.gravity[2]};
+  s.dt = c.dt;
+  s.skin = c.skin;
+  s.reorder_every = static_cast<int>(c.reorder_every);
+  return s;
+}
+
+std::vector<PlaneWall> make_walls(const SceneConfig& c) {
+  std::vector<PlaneWall> walls;
+  for (const WallConfig& w : c.walls) {
+    PlaneWall p{};
+    p.point = {w.point[0], w.point[1], w.point[2]};
+    p.normal = {w.normal[0], w.normal[1], w.normal[2]};
+    p.bounded = w.bounded ? 1 : 0;
+    p.along = {w.along[0], w.along[1], w.along[2]};
+    p.s_lo = w.s_lo;
+    p.s_hi = w.s_hi;
+    p.contact = {c.kn, c.kt, c.gamma_n, c.gamma_t, w.mu};
+    p.active = w.active ? 1 : 0;
+    walls.push_back(p);
+  }
+  return walls;
+}
+
+HostParticles insert_particles(const SceneConfig& c, const std::vector<PlaneWall>& walls) {
+  const double d_max = c.diameter * (1.0 + c.polydispersity);
+  const double spacing = d_max * 1.02;
+  int n[3];
+  double step[3];
+  for (int a = 0; a < 3; ++a) {
+    const double L = c.insert_hi[a] - c.insert_lo[a];
+    // A periodic axis filled end to end must also leave a gap across the boundary.
+    const bool full_periodic = c.periodic[a] && c.insert_lo[a] == c.lo[a] && c.insert_hi[a] == c.hi[a];
+    n[a] = full_periodic ? static_cast<int>(std::floor(L / spacing)) : static_cast<int>(std::floor((L - d_max) / spacing)) + 1;
+    n[a] = std::max(n[a], 0);
+    step[a] = full_periodic && n[a] > 0 ? L / n[a] : spacing;
+  }
+  std::vector<Vec3> sites;
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i) {
+        const bool fp0 = c.periodic[0] && c.insert_lo[0] == c.lo[0] && c.insert_hi[0] == c.hi[0];
+        const bool fp1 = c.periodic[1] && c.insert_lo[1] == c.lo[1] && c.insert_hi[1] == c.hi[1];
+        const bool fp2 = c.periodic[2] && c.insert_lo[2] == c.lo[2] && c.insert_hi[2] == c.hi[2];
+        const Vec3 s = {c.insert_lo[0] + (fp0 ? (i + 0.5) * step[0] : 0.5 * d_max + i * step[0]),
+                        c.insert_lo[1] + (fp1 ? (j + 0.5) * step[1] : 0.5 * d_max + j * step[1]),
+                        c.insert_lo[2] + (fp2 ? (k + 0.5) * step[2] : 0.5 * d_max + k * step[2])};
+        // Clear of every active wall by more than a radius: in front of an unbounded wall, and away
+        // from a bounded one on either side.
+        bool clear = true;
+        for (const PlaneWall& w : walls) {
+          if (!w.active) continue;
+          const double h = dot(s - w.point, w.normal);
+          Vec3 del;
+          if (!w.bounded)
+            clear = clear && h > 0.5 * spacing;
+          else if (wall_branch(w, s, del))
+            clear = clear && dot(del, del) > 0.25 * spacing * spacing;
+          else {
+            PlaneWall flipped = w;
+            flipped.normal = -w.normal;
+            clear = clear && (!wall_branch(flipped, s, del) || dot(del, del) > 0.25 * spacing * spacing);
+          }
+        }
+        if (clear) sites.push_back(s);
+      }
+  if (static_cast<long>(sites.size()) < c.count) {
+    std::ostringstream m;
+    m << "config error: [particles].count = " << c.count << " does not fit the insertion region clear of walls; at most "
+      << sites.size() << " particles of diameter up to " << d_max << " cm fit there (enlarge insert_lo..insert_hi)";
+    throw ConfigError(m.str());
+  }
+  Rng rng(c.seed);
+  // Partial Fisher-Yates: a random subset of the sites, in random order.
+  std::vector<int> index(sites.size());
+  std::iota(index.begin(), index.end(), 0);
+  for (long k = 0; k < c.count; ++k) {
+    const long r = k + static_cast<long>(rng.uniform() * (index.size() - k));
+    std::swap(index[k], index[std::min<long>(r, index.size() - 1)]);
+  }
+  HostParticles h = make_host_particles(static_cast<int>(c.count));
+  for (long k = 0; k < c.count; ++k) {
+    const Vec3 s = sites[index[k]];
+    const double d = c.diameter * rng.uniform(1.0 - c.polydispersity, 1.0 + c.polydispersity);
+    h.id(k) = static_cast<int>(k);
+    h.radius(k) = 0.5 * d;
+    h.mass(k) = sphere_mass(h.radius(k), c.density);
+    h.x(k, 0) = s.x;
+    h.x(k, 1) = s.y;
+    h.x(k, 2) = s.z;
+    // Direction uniform on the sphere.
+    const double u = rng.uniform(-1.0, 1.0), phi = 2.0 * M_PI * rng.uniform();
+    const double sxy = std::sqrt(1.0 - u * u);
+    h.v(k, 0) = c.initial_speed * sxy * std::cos(phi);
+    h.v(k, 1) = c.initial_speed * sxy * std::sin(phi);
+    h.v(k, 2) = c.initial_speed * u;
+  }
+  return h;
+}
+
+}  // namespace kdem

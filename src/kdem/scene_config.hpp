@@ -1,0 +1,55 @@
+#pragma once
+// The scene a `kdem run` config describes: box, particles and how to insert them, contact law,
+// walls, neighbour settings and the run length. Loaded and validated from TOML.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace kdem {
+
+struct WallConfig {
+  std::string name;
+  std::array<double, 3> point{};
+  std::array<double, 3> normal{};  // normalised on load
+  bool bounded = false;
+  std::array<double, 3> along{};   // normalised on load
+  double s_lo = 0.0, s_hi = 0.0;
+  double mu = 0.0;
+  bool active = true;
+  std::vector<double> toggle_at;   // simulated times [s] at which the wall switches on/off
+};
+
+struct SceneConfig {
+  // [run]
+  double dt = 1e-6;
+  long steps = 0;
+  long thermo_every = 1000;
+  long snapshot_every = 0;
+  uint64_t seed = 1;
+  // [domain]
+  std::array<double, 3> lo{}, hi{};
+  std::array<bool, 3> periodic{};
+  std::array<double, 3> gravity{};
+  // [particles]
+  long count = 0;
+  double diameter = 0.1;
+  double polydispersity = 0.1;
+  double density = 2.5;
+  std::array<double, 3> insert_lo{}, insert_hi{};
+  double initial_speed = 0.0;
+  // [contact]
+  double kn = 0, kt = 0, gamma_n = 0, gamma_t = 0, mu = 0;
+  // [neighbor]
+  double skin = 0.0;
+  long reorder_every = 0;
+  // [[walls]]
+  std::vector<WallConfig> walls;
+
+  std::string resolved_toml;  // every value used, defaults included
+};
+
+SceneConfig parse_scene_config(const std::string& text, const std::string& source_name);
+SceneConfig load_scene_config(const std::string& path);
+
+}  // namespace kdem

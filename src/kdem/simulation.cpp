@@ -1,0 +1,226 @@
+#include "kdem/simulation.hpp"
+
+#include <Kokkos_Timer.hpp>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "kdem/integrate.hpp"
+#include "kdem/pair_forces.hpp"
+#include "kdem/particle_ops.hpp"
+
+namespace kdem {
+
+Simulation::Simulation(const EngineSettings& settings, const Particles& particles,
+                       const std::vector<PlaneWall>& walls)
+    : s_(settings), p_(particles), walls_host_(walls) {
+  friction_ = s_.contact.mu > 0.0;
+  for (const auto& w : walls_host_) wall_friction_ = wall_friction_ || w.contact.mu > 0.0;
+  walls_ = WallView("walls", walls_host_.size());
+  set_wall_active(-1, true);  // uploads the walls
+  if (wall_friction_) wall_history_ = HistoryView("wall_history", p_.n, walls_host_.size());
+  list_.skin = s_.skin;
+  list_.capacity = s_.initial_neighbor_capacity;
+  refresh_max_radius();
+  validate_geometry();
+}
+
+void Simulation::refresh_max_radius() {
+  double rmax = 0.0;
+  auto radius = p_.radius;
+  Kokkos::parallel_reduce(
+      "kdem::max_radius", Kokkos::RangePolicy<ExecSpace>(0, p_.n),
+      KOKKOS_LAMBDA(int i, double& m) { m = radius(i) > m ? radius(i) : m; }, Kokkos::Max<double>(rmax));
+  max_radius_ = rmax;
+}
+
+void Simulation::validate_geometry() const {
+  const double cutoff = 2.0 * max_radius_ + s_.skin;
+  const char* axis = "xyz";
+  for (int a = 0; a < 3; ++a) {
+    if (!(s_.box.hi[a] > s_.box.lo[a])) {
+      std::ostringstream m;
+      m << "box: hi[" << axis[a] << "] = " << s_.box.hi[a] << " must exceed lo[" << axis[a] << "] = " << s_.box.lo[a];
+      throw std::invalid_argument(m.str());
+    }
+    if (s_.box.periodic[a] && s_.box.length(a) < 2.0 * cutoff) {
+      std::ostringstream m;
+      m << "box: periodic length along " << axis[a] << " = " << s_.box.length(a)
+        << " cm must be at least twice the neighbour cutoff (2 r_max + skin = " << cutoff << " cm), i.e. >= "
+        << 2.0 * cutoff;
+      throw std::invalid_argument(m.str());
+    }
+  }
+}
+
+void Simulation::set_wall_active(int wall, bool active) {
+  if (wall >= static_cast<int>(walls_host_.size())) throw std::out_of_range("wall index out of range");
+  if (wall >= 0) {
+    walls_host_[wall].active = active ? 1 : 0;
+    // A wall switched off forgets its contacts (the kernel also zeroes them on its next pass).
+    if (!active && wall_history_.extent(0) > 0)
+      Kokkos::deep_copy(Kokkos::subview(wall_history_, Kokkos::ALL, wall, Kokkos::ALL), 0.0);
+  }
+  auto h = Kokkos::create_mirror_view(walls_);
+  any_wall_active_ = false;
+  for (size_t k = 0; k < walls_host_.size(); ++k) {
+    h(k) = walls_host_[k];
+    any_wall_active_ = any_wall_active_ || walls_host_[k].active;
+  }
+  Kokkos::deep_copy(walls_, h);
+}
+
+void Simulation::apply_order(const IntView& order) {
+  gather_particles(p_, order);
+  if (wall_history_.extent(0) > 0) wall_history_ = gather_rows(wall_history_, order);
+  if (list_.partner_ids.extent(0) > 0) {
+    list_.partner_ids = gather_rows(list_.partner_ids, order);
+    list_.history = gather_rows(list_.history, order);
+    list_.count = gather_rows(list_.count, order);
+  }
+  list_.neighbors = Int2View();  // indices are stale: the caller rebuilds
+  list_.x_at_build = Vec3View();
+}
+
+void Simulation::rebuild_neighbors(bool reorder) {
+  Kokkos::Timer timer;
+  const double cutoff = 2.0 * max_radius_ + s_.skin;
+  const CellGrid grid = make_cell_grid(s_.box, cutoff, 2L * p_.n + 1024);
+  cells_.build(p_, s_.box, grid);
+  if (reorder) {
+    apply_order(cells_.sorted);
+    cells_.build(p_, s_.box, grid);
+  }
+  build_neighbor_list(list_, p_, s_.box, cells_, friction_);
+  if (profile_) {
+    Kokkos::fence();
+    times_.neighbor += timer.seconds();
+  }
+}
+
+void Simulation::compute_forces(bool update_history) {
+  Kokkos::Timer timer;
+  if (friction_)
+    compute_pair_forces<true>(p_, s_.box, list_, s_.contact, s_.gravity, s_.dt, update_history);
+  else
+    compute_pair_forces<false>(p_, s_.box, list_, s_.contact, s_.gravity, s_.dt, update_history);
+  if (profile_) {
+    Kokkos::fence();
+    times_.pair += timer.seconds();
+    timer.reset();
+  }
+  if (any_wall_active_) {
+    const int nw = static_cast<int>(walls_host_.size());
+    if (wall_friction_)
+      add_wall_forces<true>(p_, walls_, nw, wall_history_, s_.dt, update_history);
+    else
+      add_wall_forces<false>(p_, walls_, nw, wall_history_, s_.dt, update_history);
+    if (profile_) {
+      Kokkos::fence();
+      times_.wall += timer.seconds();
+    }
+  }
+}
+
+void Simulation::setup() {
+  rebuild_neighbors(s_.reorder_every > 0);
+  compute_forces(false);
+}
+
+void Simulation::evaluate_forces() { compute_forces(false); }
+
+void Simulation::step() {
+  const bool rotation = friction_ || wall_friction_;
+  Kokkos::Timer timer;
+  const double max_d2 = rotation ? initial_integrate<true>(p_, s_.dt, list_.x_at_build)
+                                 : initial_integrate<false>(p_, s_.dt, list_.x_at_build);
+  if (profile_) times_.integrate += timer.seconds();  // the reduction already synchronised
+  const double half_skin = 0.5 * s_.skin;
+  if (max_d2 > half_skin * half_skin) {
+    const bool reorder = s_.reorder_every > 0 && (list_.builds % s_.reorder_every) == 0;
+    rebuild_neighbors(reorder);
+  }
+  compute_forces(true);
+  timer.reset();
+  if (rotation)
+    final_integrate<true>(p_, s_.dt);
+  else
+    final_integrate<false>(p_, s_.dt);
+  if (profile_) {
+    Kokkos::fence();
+    times_.integrate += timer.seconds();
+  }
+  ++step_;
+}
+
+void Simulation::run(long steps) {
+  for (long k = 0; k < steps; ++k) step();
+}
+
+void Simulation::remove_particles(const IntView& keep) {
+  apply_order(kept_indices(keep));
+  refresh_max_radius();
+  rebuild_neighbors(false);
+}
+
+void Simulation::insert_particles(const HostParticles& added) {
+  HostParticles all = to_host(p_);
+  const int n0 = all.n, n1 = all.n + added.n;
+  HostParticles merged = make_host_particles(n1);
+  for (int i = 0; i < n1; ++i) {
+    const HostParticles& src = i < n0 ? all : added;
+    const int k = i < n0 ? i : i - n0;
+    merged.id(i) = src.id(k);
+    merged.radius(i) = src.radius(k);
+    merged.mass(i) = src.mass(k);
+    for (int a = 0; a < 3; ++a) {
+      merged.x(i, a) = src.x(k, a);
+      merged.v(i, a) = src.v(k, a);
+      merged.omega(i, a) = src.omega(k, a);
+      merged.f(i, a) = src.f(k, a);
+      merged.torque(i, a) = src.torque(k, a);
+    }
+  }
+  // Existing rows keep their history; new rows start empty.
+  IntView order("insert_order", n1);
+  Kokkos::parallel_for(
+      "kdem::insert_order", Kokkos::RangePolicy<ExecSpace>(0, n1),
+      KOKKOS_LAMBDA(int i) { order(i) = i < n0 ? i : 0; });
+  const bool had_history = list_.partner_ids.extent(0) > 0;
+  if (wall_history_.extent(0) > 0) wall_history_ = gather_rows(wall_history_, order);
+  if (had_history) {
+    list_.partner_ids = gather_rows(list_.partner_ids, order);
+    list_.history = gather_rows(list_.history, order);
+    list_.count = gather_rows(list_.count, order);
+    auto cnt = list_.count;
+    Kokkos::parallel_for(
+        "kdem::insert_clear", Kokkos::RangePolicy<ExecSpace>(n0, n1), KOKKOS_LAMBDA(int i) { cnt(i) = 0; });
+  }
+  if (wall_history_.extent(0) > 0)
+    Kokkos::deep_copy(Kokkos::subview(wall_history_, Kokkos::make_pair(n0, n1), Kokkos::ALL, Kokkos::ALL), 0.0);
+  p_ = to_device(merged);
+  list_.neighbors = Int2View();
+  list_.x_at_build = Vec3View();
+  refresh_max_radius();
+  validate_geometry();
+  rebuild_neighbors(false);
+}
+
+double Simulation::kinetic_energy() const {
+  auto v = p_.v;
+  auto omega = p_.omega;
+  auto mass = p_.mass;
+  auto radius = p_.radius;
+  double ke = 0.0;
+  Kokkos::parallel_reduce(
+      "kdem::kinetic_energy", Kokkos::RangePolicy<ExecSpace>(0, p_.n),
+      KOKKOS_LAMBDA(int i, double& sum) {
+        const Vec3 vi = load3(v, i), wi = load3(omega, i);
+        const double inertia = kSphereInertia * mass(i) * radius(i) * radius(i);
+        sum += 0.5 * mass(i) * dot(vi, vi) + 0.5 * inertia * dot(wi, wi);
+      },
+      ke);
+  return ke;
+}
+
+}  // namespace kdem

@@ -1,0 +1,91 @@
+#pragma once
+// The engine driver: owns the particles, neighbour list, walls and histories, selects the kernel
+// variants a scene needs once, and runs velocity-Verlet steps exactly in the order LAMMPS does
+// (set-up force evaluation without history update, then kick-drift / rebuild / force / kick).
+#include <array>
+#include <string>
+#include <vector>
+
+#include "kdem/box.hpp"
+#include "kdem/cell_list.hpp"
+#include "kdem/contact_hooke_history.hpp"
+#include "kdem/neighbor_list.hpp"
+#include "kdem/particles.hpp"
+#include "kdem/walls.hpp"
+
+namespace kdem {
+
+struct EngineSettings {
+  Box box{};
+  HookeParams contact{};       // particle-particle
+  Vec3 gravity{0.0, 0.0, 0.0};
+  double dt = 1e-6;
+  double skin = 0.01;
+  int reorder_every = 0;       // spatial sort every this many neighbour builds (0: never)
+  int initial_neighbor_capacity = 16;
+};
+
+// Wall-clock seconds spent per kernel group, collected only when profiling is on (it fences).
+struct KernelTimes {
+  double neighbor = 0, pair = 0, wall = 0, integrate = 0;
+};
+
+class Simulation {
+ public:
+  Simulation(const EngineSettings& settings, const Particles& particles, const std::vector<PlaneWall>& walls);
+
+  // Builds the neighbour list and evaluates forces without advancing the history (LAMMPS's setup).
+  void setup();
+  void step();
+  void run(long steps);
+
+  // Forces a neighbour rebuild now (optionally with a spatial reorder), as after a restart.
+  void rebuild_neighbors(bool reorder);
+  // Re-evaluates forces at the current state without advancing history (for tests and diagnostics).
+  void evaluate_forces();
+
+  void set_wall_active(int wall, bool active);
+  // Removes every particle i with keep(i) == 0 (moving all per-particle state, history included).
+  void remove_particles(const IntView& keep);
+  // Appends particles (their history starts empty).
+  void insert_particles(const HostParticles& added);
+
+  const Particles& particles() const { return p_; }
+  Particles& particles_mutable() { return p_; }
+  const NeighborList& neighbor_list() const { return list_; }
+  const HistoryView& wall_history() const { return wall_history_; }
+  const std::vector<PlaneWall>& walls() const { return walls_host_; }
+  const EngineSettings& settings() const { return s_; }
+  long step_count() const { return step_; }
+  double time() const { return step_ * s_.dt; }
+  bool friction() const { return friction_; }
+  bool wall_friction() const { return wall_friction_; }
+  double kinetic_energy() const;  // translational + rotational [erg]
+  double max_radius() const { return max_radius_; }
+
+  void set_profiling(bool on) { profile_ = on; }
+  const KernelTimes& kernel_times() const { return times_; }
+
+ private:
+  void validate_geometry() const;
+  void compute_forces(bool update_history);
+  void apply_order(const IntView& order);  // gather every per-particle array (history rows too)
+  void refresh_max_radius();
+
+  EngineSettings s_;
+  Particles p_;
+  std::vector<PlaneWall> walls_host_;
+  WallView walls_;
+  HistoryView wall_history_;
+  NeighborList list_;
+  CellList cells_;
+  bool friction_ = false;       // particle-particle tangential forces and history
+  bool wall_friction_ = false;  // particle-wall tangential forces and history
+  bool any_wall_active_ = false;
+  double max_radius_ = 0.0;
+  long step_ = 0;
+  bool profile_ = false;
+  KernelTimes times_;
+};
+
+}  // namespace kdem

@@ -1,0 +1,15 @@
+find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
+
+add_executable(kdem_tests
+  test_main.cpp
+  test_neighbor_list.cpp)
+target_include_directories(kdem_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kdem_tests PRIVATE kdem_core)
+target_compile_definitions(kdem_tests PRIVATE KDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# Every test runs on the OpenMP backend with 1 and with 2 threads, so races show up.
+foreach(threads 1 2)
+  add_test(NAME unit_threads${threads} COMMAND kdem_tests --order decl)
+  set_tests_properties(unit_threads${threads} PROPERTIES
+    ENVIRONMENT "OMP_NUM_THREADS=${threads};OMP_PROC_BIND=false")
+endforeach()
