@@ -2,7 +2,9 @@ find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 
 add_executable(kdem_tests
   test_main.cpp
-  test_neighbor_list.cpp)
+  test_neighbor_list.cpp
+  test_collisions.cpp
+  test_incline.cpp)
 target_include_directories(kdem_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kdem_tests PRIVATE kdem_core)
 target_compile_definitions(kdem_tests PRIVATE KDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
