@@ -157,6 +157,12 @@ void Simulation::run(long steps) {
   for (long k = 0; k < steps; ++k) step();
 }
 
+void Simulation::permute(const IntView& order) {
+  if (static_cast<int>(order.extent(0)) != p_.n) throw std::invalid_argument("permute: order has the wrong length");
+  apply_order(order);
+  rebuild_neighbors(false);
+}
+
 void Simulation::remove_particles(const IntView& keep) {
   apply_order(kept_indices(keep));
   refresh_max_radius();

@@ -41,6 +41,8 @@ class Simulation {
 
   // Forces a neighbour rebuild now (optionally with a spatial reorder), as after a restart.
   void rebuild_neighbors(bool reorder);
+  // Reorders the particles (new index k holds old particle order(k)), history included, and rebuilds.
+  void permute(const IntView& order);
   // Re-evaluates forces at the current state without advancing history (for tests and diagnostics).
   void evaluate_forces();
 
