@@ -1,1 +1,11 @@
+find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+add_executable(kdem_bench_bed bench_bed.cpp)
+target_include_directories(kdem_bench_bed PRIVATE ${CLI11_INCLUDE_DIR})
+target_link_libraries(kdem_bench_bed PRIVATE kdem_core)
 
+# Benchmarks never rot: each also runs as a tiny ctest.
+if(KDEM_BUILD_TESTS)
+  add_test(NAME bench_bed_tiny COMMAND kdem_bench_bed --particles 400 --cell-particles 200 --cell-width 0.6
+                                        --settle-steps 500 --steps 20)
+  set_tests_properties(bench_bed_tiny PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+endif()

@@ -17,3 +17,16 @@ foreach(threads 1 2)
   set_tests_properties(unit_threads${threads} PROPERTIES
     ENVIRONMENT "OMP_NUM_THREADS=${threads};OMP_PROC_BIND=false")
 endforeach()
+
+# End-to-end: the kdem executable with 1 and 2 threads gives byte-identical output.
+add_test(NAME run_thread_determinism
+  COMMAND ${CMAKE_COMMAND} -DKDEM=$<TARGET_FILE:kdem> -DCONFIG=${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.toml
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/determinism -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/thread_determinism.cmake)
+add_test(NAME cli_exit_status
+  COMMAND ${CMAKE_COMMAND} -DKDEM=$<TARGET_FILE:kdem> -DCONFIG=${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.toml
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/exit_status.cmake)
+set_tests_properties(run_thread_determinism cli_exit_status PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+
+# kernels/ depends on Kokkos alone: no host-library headers may be included there.
+add_test(NAME kernels_depend_on_kokkos_only
+  COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_SOURCE_DIR}/kernels -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/kernel_includes.cmake)

@@ -1,0 +1,16 @@
+# Runs the same scene with 1 and 2 threads and requires byte-identical outputs.
+foreach(t 1 2)
+  file(REMOVE_RECURSE ${WORK}/threads${t})
+  execute_process(COMMAND ${KDEM} run ${CONFIG} --out ${WORK}/threads${t} --threads ${t} --quiet
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "kdem run with ${t} threads failed (${rc}): ${err}")
+  endif()
+endforeach()
+foreach(f thermo.csv particles_000002000.csv particles_final.csv)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/threads1/${f} ${WORK}/threads2/${f} RESULT_VARIABLE same)
+  if(NOT same EQUAL 0)
+    message(FATAL_ERROR "${f} differs between 1 and 2 threads")
+  endif()
+endforeach()
+message(STATUS "1 and 2 threads: thermo.csv and particle snapshots are byte-identical")
