@@ -20,8 +20,10 @@ SceneConfig cell_config(int count, double width) {
   SceneConfig c;
   c.dt = 1e-6;
   c.lo = {0, 0, 0};
-  const double height = 2.0 * count * (M_PI / 6 * 1e-3) / (0.6 * width * width) + 0.3;
-  c.hi = {width, 2.5 * height, width};
+  // Lattice insertion (spacing 1.02 x 0.11 cm) fills from the floor up: the box just holds it.
+  const int per_layer = static_cast<int>(std::pow(std::floor(width / (1.02 * 0.11)), 2));
+  const double height = (count / per_layer + 2) * 1.02 * 0.11 + 0.2;
+  c.hi = {width, height, width};
   c.periodic = {true, false, true};
   c.gravity = {0, -981, 0};
   c.count = count;
@@ -32,6 +34,7 @@ SceneConfig cell_config(int count, double width) {
   c.skin = 0.01;
   c.reorder_every = 20;
   c.seed = 5;
+  c.initial_speed = 30.0;  // melts the insertion lattice so the bed packs randomly
   WallConfig floor;
   floor.point = {0, 0, 0};
   floor.normal = {0, 1, 0};
@@ -44,13 +47,15 @@ SceneConfig cell_config(int count, double width) {
 
 int main(int argc, char** argv) {
   CLI::App app{"kdem benchmark: settled dense frictional bed"};
-  int target = 60000, cell_count = 1500, settle_steps = 60000, steps = 2000, threads = 0;
+  int target = 60000, cell_count = 1500, settle_steps = 400000, steps = 2000, threads = 0;
+  double settle_ke = 1e-5;  // erg per particle: speeds ~0.1 cm/s
   double cell_width = 1.2;
   std::string lammps_data;
   app.add_option("--particles", target, "Approximate particles in the bed (tiles of the settled cell)");
   app.add_option("--cell-particles", cell_count, "Particles in the periodic cell that is settled and tiled");
   app.add_option("--cell-width", cell_width, "Width of the periodic cell in x and z [cm]");
-  app.add_option("--settle-steps", settle_steps, "Steps to settle the cell");
+  app.add_option("--settle-steps", settle_steps, "Most steps to settle the cell");
+  app.add_option("--settle-ke", settle_ke, "Settled when the kinetic energy per particle is below this [erg]");
   app.add_option("--steps", steps, "Timed steps");
   app.add_option("--threads", threads, "Threads (default: all)");
   app.add_option("--lammps-data", lammps_data, "Write the bed as a LAMMPS data file (atom_style sphere)");
@@ -67,16 +72,20 @@ int main(int argc, char** argv) {
     {
       Simulation sim(engine_settings(c), to_device(insert_particles(c, walls)), walls);
       sim.setup();
-      sim.run(settle_steps);
+      const int chunk = std::min(settle_steps, 10000);
+      while (sim.step_count() < settle_steps) {
+        sim.run(chunk);
+        if (sim.kinetic_energy() / cell_count < settle_ke) break;
+      }
       cell = to_host(sim.particles());
-      std::fprintf(stderr, "settled cell of %d in %.1f s, KE per particle %.3g erg\n", cell.n, t_settle.seconds(),
-                   sim.kinetic_energy() / cell.n);
+      std::fprintf(stderr, "settled cell of %d in %ld steps (%.1f s), kinetic energy per particle %.3g erg\n", cell.n,
+                   sim.step_count(), t_settle.seconds(), sim.kinetic_energy() / cell.n);
       for (int i = 0; i < cell.n; ++i) cell_top = std::max(cell_top, cell.x(i, 1) + cell.radius(i));
     }
     // 2. Tile it in x and z.
     const int tiles = std::max(1, static_cast<int>(std::lround(static_cast<double>(target) / cell.n)));
     int tx = std::max(1, static_cast<int>(std::floor(std::sqrt(static_cast<double>(tiles)))));
-    int tz = std::max(1, tiles / tx);
+    int tz = std::max(1, (tiles + tx - 1) / tx);
     HostParticles bed = make_host_particles(cell.n * tx * tz);
     int k = 0;
     for (int a = 0; a < tx; ++a)

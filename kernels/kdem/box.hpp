@@ -12,15 +12,18 @@ struct Box {
   KOKKOS_INLINE_FUNCTION double length(int d) const { return hi[d] - lo[d]; }
 
   // Nearest periodic image of a separation vector. Valid while every periodic length exceeds twice
-  // the neighbour cutoff, which the host checks when it sets up the neighbour list.
+  // the neighbour cutoff, which the host checks when it sets up the neighbour list. Positions are
+  // never wrapped, so the shift can be many box lengths; rounding by truncation keeps this free of
+  // libm calls in the innermost loop.
+  KOKKOS_INLINE_FUNCTION static double nearest(double d, double L) {
+    const double q = d / L;
+    const double shift = static_cast<double>(static_cast<long long>(q >= 0.0 ? q + 0.5 : q - 0.5));
+    return d - L * shift;
+  }
   KOKKOS_INLINE_FUNCTION Vec3 minimum_image(Vec3 d) const {
-    double* c[3] = {&d.x, &d.y, &d.z};
-    for (int a = 0; a < 3; ++a) {
-      if (periodic[a]) {
-        const double L = hi[a] - lo[a];
-        *c[a] -= L * floor(*c[a] / L + 0.5);
-      }
-    }
+    if (periodic[0]) d.x = nearest(d.x, hi[0] - lo[0]);
+    if (periodic[1]) d.y = nearest(d.y, hi[1] - lo[1]);
+    if (periodic[2]) d.z = nearest(d.z, hi[2] - lo[2]);
     return d;
   }
 

@@ -105,9 +105,11 @@ HostParticles insert_particles(const SceneConfig& c, const std::vector<PlaneWall
     h.id(k) = static_cast<int>(k);
     h.radius(k) = 0.5 * d;
     h.mass(k) = sphere_mass(h.radius(k), c.density);
-    h.x(k, 0) = s.x;
-    h.x(k, 1) = s.y;
-    h.x(k, 2) = s.z;
+    // Jitter within the site's free space, so a settled bed is not a crystal of stacked columns.
+    const double slack = 0.5 * (spacing - d);
+    h.x(k, 0) = s.x + slack * rng.uniform(-1.0, 1.0);
+    h.x(k, 1) = s.y + slack * rng.uniform(-1.0, 1.0);
+    h.x(k, 2) = s.z + slack * rng.uniform(-1.0, 1.0);
     // Direction uniform on the sphere.
     const double u = rng.uniform(-1.0, 1.0), phi = 2.0 * M_PI * rng.uniform();
     const double sxy = std::sqrt(1.0 - u * u);

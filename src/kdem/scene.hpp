@@ -11,7 +11,8 @@ EngineSettings engine_settings(const SceneConfig& c);
 std::vector<PlaneWall> make_walls(const SceneConfig& c);
 
 // Non-overlapping random insertion: sites on a lattice with spacing just above the largest diameter
-// inside the insertion region (clear of active walls), a random subset of them, random diameters
+// inside the insertion region (clear of active walls), a random subset of them, each jittered within
+// its free space, random diameters
 // uniform in [1 - p, 1 + p] d, random velocity directions of magnitude initial_speed.
 // Throws ConfigError naming [particles].count when the region cannot hold that many.
 HostParticles insert_particles(const SceneConfig& c, const std::vector<PlaneWall>& walls);
