@@ -5,6 +5,7 @@
 
 #include "analytic_contact.hpp"
 #include "helpers.hpp"
+#include "kdem/runner.hpp"
 
 using namespace kdem;
 using test::Sphere;
@@ -20,23 +21,13 @@ struct Impact {
   double ke_before = 0, ke_after = 0;
 };
 
-double kinetic(const HostParticles& h) {
-  double ke = 0;
-  for (int i = 0; i < h.n; ++i) {
-    double v2 = 0, w2 = 0;
-    for (int a = 0; a < 3; ++a) v2 += h.v(i, a) * h.v(i, a), w2 += h.omega(i, a) * h.omega(i, a);
-    ke += 0.5 * h.mass(i) * v2 + 0.5 * 0.4 * h.mass(i) * h.radius(i) * h.radius(i) * w2;
-  }
-  return ke;
-}
-
 // Runs until the overlap (given by `overlap(host)`) has opened again after a contact.
 template <class Overlap>
 Impact run_impact(Simulation& sim, Overlap overlap, long max_steps = 20000) {
   Impact out;
   sim.setup();
   HostParticles h = to_host(sim.particles());
-  out.ke_before = kinetic(h);
+  out.ke_before = host_kinetic_energy(h);
   double prev = overlap(h), t_start = -1;
   for (long k = 0; k < max_steps; ++k) {
     sim.step();
@@ -51,7 +42,7 @@ Impact run_impact(Simulation& sim, Overlap overlap, long max_steps = 20000) {
       h = to_host(sim.particles());
       out.v_after = {h.v(0, 0), h.v(0, 1), h.v(0, 2)};
       out.omega_after = {h.omega(0, 0), h.omega(0, 1), h.omega(0, 2)};
-      out.ke_after = kinetic(h);
+      out.ke_after = host_kinetic_energy(h);
       return out;
     }
     prev = now;

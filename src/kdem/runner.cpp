@@ -44,8 +44,6 @@ std::string provenance_json() {
   return s.str();
 }
 
-namespace {
-
 double host_kinetic_energy(const HostParticles& h) {
   // Summed on the host in index order so the printed value does not depend on the thread count.
   double ke = 0.0;
@@ -56,8 +54,6 @@ double host_kinetic_energy(const HostParticles& h) {
   }
   return ke;
 }
-
-}  // namespace
 
 RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
   std::error_code ec;

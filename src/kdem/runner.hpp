@@ -29,4 +29,7 @@ void write_particles_csv(const std::string& path, const HostParticles& p, const 
 
 std::string provenance_json();
 
+// Translational + rotational kinetic energy [erg], summed in index order (thread-count independent).
+double host_kinetic_energy(const HostParticles& h);
+
 }  // namespace kdem
