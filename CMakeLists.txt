@@ -53,6 +53,8 @@ add_library(kdem_core
 target_include_directories(kdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${TOMLPP_INCLUDE_DIR})
 target_link_libraries(kdem_core PUBLIC kdem_kernels)
 target_compile_options(kdem_core PRIVATE -Wall -Wextra)
+# sqrt without errno handling: same results, no branch to libm in the contact loop.
+target_compile_options(kdem_kernels INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>)
 
 add_executable(kdem apps/kdem.cpp)
 target_include_directories(kdem PRIVATE ${CLI11_INCLUDE_DIR})

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "kdem/kokkos_session.hpp"
+#include "kdem/runner.hpp"
 #include "kdem/scene.hpp"
 #include "kdem/simulation.hpp"
 
@@ -50,7 +51,7 @@ int main(int argc, char** argv) {
   int target = 60000, cell_count = 1500, settle_steps = 400000, steps = 2000, threads = 0;
   double settle_ke = 1e-5;  // erg per particle: speeds ~0.1 cm/s
   double cell_width = 1.2;
-  std::string lammps_data;
+  std::string lammps_data, cell_cache;
   app.add_option("--particles", target, "Approximate particles in the bed (tiles of the settled cell)");
   app.add_option("--cell-particles", cell_count, "Particles in the periodic cell that is settled and tiled");
   app.add_option("--cell-width", cell_width, "Width of the periodic cell in x and z [cm]");
@@ -59,6 +60,8 @@ int main(int argc, char** argv) {
   app.add_option("--steps", steps, "Timed steps");
   app.add_option("--threads", threads, "Threads (default: all)");
   app.add_option("--lammps-data", lammps_data, "Write the bed as a LAMMPS data file (atom_style sphere)");
+  app.add_option("--cell-cache", cell_cache,
+                 "Settled cell file: read it if it exists (for the same cell options), else write it");
   CLI11_PARSE(app, argc, argv);
 
   KokkosSession kokkos(threads);
@@ -69,7 +72,29 @@ int main(int argc, char** argv) {
     Kokkos::Timer t_settle;
     HostParticles cell;
     double cell_top = 0;
-    {
+        std::ifstream cached(cell_cache.empty() ? std::string("/nonexistent") : cell_cache);
+    if (cached) {
+      std::string line;
+      std::getline(cached, line);
+      std::vector<std::array<double, 12>> rows;
+      while (std::getline(cached, line)) {
+        std::array<double, 12> r{};
+        int id;
+        std::sscanf(line.c_str(), "%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &id, &r[0], &r[1], &r[2], &r[3], &r[4],
+                    &r[5], &r[6], &r[7], &r[8], &r[9], &r[10]);
+        rows.push_back(r);
+      }
+      cell = make_host_particles(static_cast<int>(rows.size()));
+      for (int i = 0; i < cell.n; ++i) {
+        cell.id(i) = i;
+        cell.radius(i) = rows[i][0];
+        cell.mass(i) = rows[i][1];
+        for (int d = 0; d < 3; ++d)
+          cell.x(i, d) = rows[i][2 + d], cell.v(i, d) = rows[i][5 + d], cell.omega(i, d) = rows[i][8 + d];
+        cell_top = std::max(cell_top, cell.x(i, 1) + cell.radius(i));
+      }
+      std::fprintf(stderr, "read settled cell of %d from %s\n", cell.n, cell_cache.c_str());
+    } else {
       Simulation sim(engine_settings(c), to_device(insert_particles(c, walls)), walls);
       sim.setup();
       const int chunk = std::min(settle_steps, 10000);
@@ -82,6 +107,7 @@ int main(int argc, char** argv) {
                    sim.step_count(), t_settle.seconds(), sim.kinetic_energy() / cell.n);
       for (int i = 0; i < cell.n; ++i) cell_top = std::max(cell_top, cell.x(i, 1) + cell.radius(i));
     }
+    if (!cached && !cell_cache.empty()) write_particles_csv(cell_cache, cell, engine_settings(c).box);
     // 2. Tile it in x and z.
     const int tiles = std::max(1, static_cast<int>(std::lround(static_cast<double>(target) / cell.n)));
     int tx = std::max(1, static_cast<int>(std::floor(std::sqrt(static_cast<double>(tiles)))));

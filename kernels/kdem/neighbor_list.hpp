@@ -1,13 +1,11 @@
 #pragma once
 // Verlet list with a skin, built from linked cells. The list is "full": pair (i, j) appears in the
-// rows of both i and j, and each row is sorted by the partner's global id. A pair is computed once,
-// in the slot of its lower-id member (the owner), and each particle then gathers its contributions
-// over its row in id order, taking the partner's slot (through reverse_slot) where the partner owns
-// the pair. No atomics, and the force sum on a particle has a fixed order: results are independent
-// of thread count, particle order and rebuild timing.
+// rows of both i and j, so each thread writes only its own particle's force and no atomics are
+// needed. Each row is sorted by the partner's global id, which makes the summation order of the
+// force on a particle independent of thread count, particle order and rebuild timing.
 //
-// Tangential history lives in the owner's slots. At a rebuild, each particle's old row (kept as
-// partner ids) is merged with its new row to carry the history across.
+// Tangential history lives in slots aligned with the rows. At a rebuild, each particle's old row
+// (kept as partner ids) is merged with its new row to carry the history across.
 #include <algorithm>
 
 #include "kdem/cell_list.hpp"
@@ -21,7 +19,6 @@ struct NeighborList {
   IntView count;         // partners per particle
   HistoryView history;   // (n, capacity, 3) shear displacement per slot; empty if frictionless
   Int2View partner_ids;  // (n, capacity) global id of each slot's partner; empty if frictionless
-  Int2View reverse_slot; // (n, capacity) where i sits in the row of its k-th partner
   Vec3View x_at_build;   // positions at the last build, for the displacement criterion
   int builds = 0;
   int grow_events = 0;
@@ -165,28 +162,6 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
   } else {
     list.history = HistoryView();
     list.partner_ids = Int2View();
-  }
-
-  // Reverse slots: binary search for i's id in the partner's (id-sorted) row.
-  list.reverse_slot = Int2View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "reverse_slot"), n, list.capacity);
-  {
-    auto nb = list.neighbors;
-    auto cnt = list.count;
-    auto id = p.id;
-    auto rev = list.reverse_slot;
-    Kokkos::parallel_for(
-        "kdem::neighbors::reverse_slots", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
-          const int own = id(i);
-          for (int k = 0; k < cnt(i); ++k) {
-            const int j = nb(i, k);
-            int a = 0, b = cnt(j) - 1;
-            while (a < b) {
-              const int m = (a + b) / 2;
-              if (id(nb(j, m)) < own) a = m + 1; else b = m;
-            }
-            rev(i, k) = a;  // the list is symmetric, so i is found
-          }
-        });
   }
 
   if (list.x_at_build.extent(0) != static_cast<size_t>(n))

@@ -101,9 +101,9 @@ void Simulation::rebuild_neighbors(bool reorder) {
 void Simulation::compute_forces(bool update_history) {
   Kokkos::Timer timer;
   if (friction_)
-    compute_pair_forces<true>(p_, s_.box, list_, pair_buffers_, s_.contact, s_.gravity, s_.dt, update_history);
+    compute_pair_forces<true>(p_, s_.box, list_, s_.contact, s_.gravity, s_.dt, update_history);
   else
-    compute_pair_forces<false>(p_, s_.box, list_, pair_buffers_, s_.contact, s_.gravity, s_.dt, update_history);
+    compute_pair_forces<false>(p_, s_.box, list_, s_.contact, s_.gravity, s_.dt, update_history);
   if (profile_) {
     Kokkos::fence();
     times_.pair += timer.seconds();

@@ -10,7 +10,6 @@
 #include "kdem/cell_list.hpp"
 #include "kdem/contact_hooke_history.hpp"
 #include "kdem/neighbor_list.hpp"
-#include "kdem/pair_forces.hpp"
 #include "kdem/particles.hpp"
 #include "kdem/walls.hpp"
 
@@ -81,7 +80,6 @@ class Simulation {
   WallView walls_;
   HistoryView wall_history_;
   NeighborList list_;
-  PairBuffers pair_buffers_;
   CellList cells_;
   bool friction_ = false;       // particle-particle tangential forces and history
   bool wall_friction_ = false;  // particle-wall tangential forces and history
