@@ -69,6 +69,8 @@ Deviation compare(const HostParticles& h, const std::map<int, Row>& ref, const B
 }  // namespace
 
 TEST_CASE("LAMMPS parity: trajectories agree to 1e-10 after 200 steps, < 1e-6 after 2000", "[lammps][parity]") {
+  // Both pair kernels (they differ from each other, as from LAMMPS, only in summation order).
+  const PairKernel kernel = GENERATE(PairKernel::full_list, PairKernel::colored);
   const toml::table scene = toml::parse_file(kDir + "scene.toml");
   EngineSettings s;
   const auto lo = vec(scene, "box_lo"), hi = vec(scene, "box_hi");
@@ -85,6 +87,7 @@ TEST_CASE("LAMMPS parity: trajectories agree to 1e-10 after 200 steps, < 1e-6 af
   s.dt = num("dt");
   s.skin = num("skin");
   s.reorder_every = 5;  // reordering must not matter either
+  s.pair_kernel = kernel;
   PlaneWall wall{};
   const auto wp = vec(scene, "wall_point"), wn = vec(scene, "wall_normal_unit");
   wall.point = {wp[0], wp[1], wp[2]};
@@ -104,7 +107,8 @@ TEST_CASE("LAMMPS parity: trajectories agree to 1e-10 after 200 steps, < 1e-6 af
   }
   Simulation sim(s, to_device(h), {wall});
   sim.setup();
-  std::printf("LAMMPS parity (max deviation / largest magnitude):\n  step   position      velocity      angular vel\n");
+  std::printf("LAMMPS parity, %s kernel (max deviation / largest magnitude):\n  step   position      velocity      angular vel\n",
+              kernel == PairKernel::colored ? "colored" : "full-list");
   for (long step : {200L, 500L, 1000L, 2000L}) {
     sim.run(step - sim.step_count());
     char name[64];

@@ -1,6 +1,7 @@
 // Forces, torques and contact history do not depend on when the neighbour list was rebuilt or on the
-// order of the particles in memory: the force sum runs over partners in id order, so the results
-// are bitwise identical (stronger than the 1e-12 the acceptance asks for).
+// order of the particles in memory. With the full-list kernel the force sum runs over partners in id
+// order, so results are bitwise identical; the colored kernel (the CPU default) sums in a geometric
+// order fixed at each rebuild, so it agrees to round-off (1e-12 relative), with the history exact.
 #include <catch2/catch.hpp>
 #include <map>
 #include <numeric>
@@ -14,7 +15,7 @@ namespace {
 
 // A dense frictional pile on a tilted wall and a floor, periodic in z, run until contacts and
 // history are well developed.
-Simulation make_pile(int reorder_every) {
+Simulation make_pile(int reorder_every, PairKernel kernel) {
   SceneConfig c;
   c.dt = 1e-6;
   c.lo = {0, 0, 0};
@@ -51,7 +52,9 @@ Simulation make_pile(int reorder_every) {
   left.mu = right.mu = 0.0;  // one frictionless wall kind in the mix
   c.walls = {floor, tilt, left, right};
   const auto walls = make_walls(c);
-  Simulation sim(engine_settings(c), to_device(insert_particles(c, walls)), walls);
+  EngineSettings settings = engine_settings(c);
+  settings.pair_kernel = kernel;
+  Simulation sim(settings, to_device(insert_particles(c, walls)), walls);
   return sim;
 }
 
@@ -83,7 +86,7 @@ State capture(const Simulation& sim) {
   return s;
 }
 
-void require_identical(const State& a, const State& b) {
+void require_identical(const State& a, const State& b, bool bitwise = true) {
   REQUIRE(a.by_id.size() == b.by_id.size());
   double max_rel = 0;
   for (const auto& [id, va] : a.by_id) {
@@ -95,7 +98,7 @@ void require_identical(const State& a, const State& b) {
   }
   INFO("largest relative difference " << max_rel);
   CHECK(max_rel <= 1e-12);
-  CHECK(a.by_id == b.by_id);  // bitwise
+  if (bitwise) CHECK(a.by_id == b.by_id);
   CHECK(a.history == b.history);
   CHECK(a.wall_history == b.wall_history);
 }
@@ -105,28 +108,32 @@ void require_identical(const State& a, const State& b) {
 // Evaluating forces may rescale the history of sliding contacts (the Coulomb cap, as in LAMMPS), so
 // a re-evaluation is compared with a first evaluation from the same state: each variant runs its own
 // identical (deterministic) pile to that state.
-Simulation developed_pile() {
-  Simulation sim = make_pile(0);
+Simulation developed_pile(PairKernel kernel) {
+  Simulation sim = make_pile(0, kernel);
   sim.setup();
   sim.run(60000);  // 0.06 s: the pile has landed and is compacting
   return sim;
 }
 
-TEST_CASE("forces and history survive a forced rebuild and a random permutation exactly", "[neighbor][history]") {
-  Simulation ref = developed_pile();
+TEST_CASE("forces and history survive a forced rebuild and a random permutation", "[neighbor][history]") {
+  const PairKernel kernel = GENERATE(PairKernel::full_list, PairKernel::colored);
+  const bool bitwise = kernel == PairKernel::full_list;
+  INFO((bitwise ? "full-list kernel" : "colored kernel"));
+  Simulation ref = developed_pile(kernel);
   ref.evaluate_forces();
   const State before = capture(ref);
-  REQUIRE(before.history.size() > 100);  // a developed contact network
+  // A developed contact network (the colored kernel keeps each contact's history once).
+  REQUIRE(before.history.size() > (bitwise ? 100u : 50u));
   REQUIRE(before.wall_history.size() > 5);
 
   SECTION("forced rebuild") {
-    Simulation sim = developed_pile();
+    Simulation sim = developed_pile(kernel);
     sim.rebuild_neighbors(false);
     sim.evaluate_forces();
-    require_identical(before, capture(sim));
+    require_identical(before, capture(sim), bitwise);
   }
   SECTION("random permutation of particle order") {
-    Simulation sim = developed_pile();
+    Simulation sim = developed_pile(kernel);
     Rng rng(99);
     std::vector<int> order(sim.particles().n);
     std::iota(order.begin(), order.end(), 0);
@@ -137,13 +144,13 @@ TEST_CASE("forces and history survive a forced rebuild and a random permutation 
     Kokkos::deep_copy(perm, hp);
     sim.permute(perm);
     sim.evaluate_forces();
-    require_identical(before, capture(sim));
+    require_identical(before, capture(sim), bitwise);
   }
 }
 
-TEST_CASE("trajectories do not depend on spatial reordering or rebuild timing", "[neighbor][history]") {
-  Simulation plain = make_pile(0);
-  Simulation sorted = make_pile(1);  // reorder at every rebuild
+TEST_CASE("full-list trajectories do not depend on spatial reordering or rebuild timing", "[neighbor][history]") {
+  Simulation plain = make_pile(0, PairKernel::full_list);
+  Simulation sorted = make_pile(1, PairKernel::full_list);  // reorder at every rebuild
   plain.setup();
   sorted.setup();
   for (int k = 0; k < 10; ++k) {

@@ -15,9 +15,18 @@ struct CellGrid {
   int n[3] = {1, 1, 1};
   double size[3] = {1.0, 1.0, 1.0};
   double lo[3] = {0.0, 0.0, 0.0};
+  // Cells are numbered with the axis of most cells slowest, so that a "slab" (one layer of cells
+  // across that axis) is a contiguous range of cells: slabs are the unit of the colored pair sweep.
+  int order[3] = {0, 1, 2};  // fastest, middle, slowest axis
 
   KOKKOS_INLINE_FUNCTION int total() const { return n[0] * n[1] * n[2]; }
-  KOKKOS_INLINE_FUNCTION int index(int ix, int iy, int iz) const { return (iz * n[1] + iy) * n[0] + ix; }
+  KOKKOS_INLINE_FUNCTION int index(int ix, int iy, int iz) const {
+    const int c[3] = {ix, iy, iz};
+    return (c[order[2]] * n[order[1]] + c[order[1]]) * n[order[0]] + c[order[0]];
+  }
+  KOKKOS_INLINE_FUNCTION int slab_axis() const { return order[2]; }
+  KOKKOS_INLINE_FUNCTION int slabs() const { return n[order[2]]; }
+  KOKKOS_INLINE_FUNCTION int cells_per_slab() const { return n[order[0]] * n[order[1]]; }
 
   // Cell coordinate along axis a. Positions outside a non-periodic box are clamped into the edge
   // cells: clamping is 1-Lipschitz, so neighbours still lie in adjacent cells.
@@ -44,7 +53,17 @@ inline CellGrid make_cell_grid(const Box& box, double min_size, long max_cells) 
       g.lo[a] = box.lo[a];
       total *= g.n[a];
     }
-    if (total <= max_cells) return g;
+    if (total <= max_cells) {
+      // Slowest axis: the one with most cells (ties: the highest axis, keeping z-slowest order).
+      int slow = 2;
+      for (int a = 1; a >= 0; --a)
+        if (g.n[a] > g.n[slow]) slow = a;
+      int k = 0;
+      for (int a = 0; a < 3; ++a)
+        if (a != slow) g.order[k++] = a;
+      g.order[2] = slow;
+      return g;
+    }
     size *= std::cbrt(static_cast<double>(total) / max_cells) * 1.01;
   }
   throw std::runtime_error("cannot fit a cell grid into " + std::to_string(max_cells) + " cells");

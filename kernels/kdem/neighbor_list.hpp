@@ -19,6 +19,8 @@ struct NeighborList {
   IntView count;         // partners per particle
   HistoryView history;   // (n, capacity, 3) shear displacement per slot; empty if frictionless
   Int2View partner_ids;  // (n, capacity) global id of each slot's partner; empty if frictionless
+  IntView first_owned;   // first slot whose partner has a higher id: slots k >= first_owned(i)
+                         // are the pairs particle i owns (rows are sorted by partner id)
   Vec3View x_at_build;   // positions at the last build, for the displacement criterion
   int builds = 0;
   int grow_events = 0;
@@ -162,6 +164,20 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
   } else {
     list.history = HistoryView();
     list.partner_ids = Int2View();
+  }
+
+  list.first_owned = IntView(Kokkos::view_alloc(Kokkos::WithoutInitializing, "first_owned"), n);
+  {
+    auto nb = list.neighbors;
+    auto cnt = list.count;
+    auto id = p.id;
+    auto first = list.first_owned;
+    Kokkos::parallel_for(
+        "kdem::neighbors::first_owned", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
+          int k = 0;
+          while (k < cnt(i) && id(nb(i, k)) < id(i)) ++k;
+          first(i) = k;
+        });
   }
 
   if (list.x_at_build.extent(0) != static_cast<size_t>(n))

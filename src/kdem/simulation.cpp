@@ -19,6 +19,10 @@ Simulation::Simulation(const EngineSettings& settings, const Particles& particle
   walls_ = WallView("walls", walls_host_.size());
   set_wall_active(-1, true);  // uploads the walls
   if (wall_friction_) wall_history_ = HistoryView("wall_history", p_.n, walls_host_.size());
+  pair_kernel_ = s_.pair_kernel;
+  if (pair_kernel_ == PairKernel::automatic)
+    pair_kernel_ = Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemSpace>::accessible ? PairKernel::colored
+                                                                                      : PairKernel::full_list;
   list_.skin = s_.skin;
   list_.capacity = s_.initial_neighbor_capacity;
   refresh_max_radius();
@@ -92,6 +96,12 @@ void Simulation::rebuild_neighbors(bool reorder) {
     cells_.build(p_, s_.box, grid);
   }
   build_neighbor_list(list_, p_, s_.box, cells_, friction_);
+  if (pair_kernel_ == PairKernel::colored &&
+      (grid.slabs() != colored_slabs_ || grid.slab_axis() != colored_axis_)) {
+    coloring_ = color_slabs(grid.slabs(), s_.box.periodic[grid.slab_axis()]);
+    colored_slabs_ = grid.slabs();
+    colored_axis_ = grid.slab_axis();
+  }
   if (profile_) {
     Kokkos::fence();
     times_.neighbor += timer.seconds();
@@ -100,10 +110,18 @@ void Simulation::rebuild_neighbors(bool reorder) {
 
 void Simulation::compute_forces(bool update_history) {
   Kokkos::Timer timer;
-  if (friction_)
+  if (pair_kernel_ == PairKernel::colored) {
+    if (friction_)
+      compute_pair_forces_colored<true>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity, s_.dt,
+                                        update_history);
+    else
+      compute_pair_forces_colored<false>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity, s_.dt,
+                                         update_history);
+  } else if (friction_) {
     compute_pair_forces<true>(p_, s_.box, list_, s_.contact, s_.gravity, s_.dt, update_history);
-  else
+  } else {
     compute_pair_forces<false>(p_, s_.box, list_, s_.contact, s_.gravity, s_.dt, update_history);
+  }
   if (profile_) {
     Kokkos::fence();
     times_.pair += timer.seconds();

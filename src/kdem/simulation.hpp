@@ -10,10 +10,17 @@
 #include "kdem/cell_list.hpp"
 #include "kdem/contact_hooke_history.hpp"
 #include "kdem/neighbor_list.hpp"
+#include "kdem/pair_forces_colored.hpp"
 #include "kdem/particles.hpp"
 #include "kdem/walls.hpp"
 
 namespace kdem {
+
+// How pair forces are summed without atomics (both are exact to round-off and thread-count
+// independent): `full_list` evaluates each pair from both sides and is also bitwise independent of
+// particle order and rebuild timing (the GPU choice); `colored` evaluates each pair once and writes
+// the reaction to the partner in a slab-colored sweep (the CPU choice: half the arithmetic).
+enum class PairKernel { automatic, full_list, colored };
 
 struct EngineSettings {
   Box box{};
@@ -23,6 +30,7 @@ struct EngineSettings {
   double skin = 0.01;
   int reorder_every = 0;       // spatial sort every this many neighbour builds (0: never)
   int initial_neighbor_capacity = 16;
+  PairKernel pair_kernel = PairKernel::automatic;
 };
 
 // Wall-clock seconds spent per kernel group, collected only when profiling is on (it fences).
@@ -61,6 +69,7 @@ class Simulation {
   long step_count() const { return step_; }
   double time() const { return step_ * s_.dt; }
   bool friction() const { return friction_; }
+  PairKernel pair_kernel() const { return pair_kernel_; }
   bool wall_friction() const { return wall_friction_; }
   double kinetic_energy() const;  // translational + rotational [erg]
   double max_radius() const { return max_radius_; }
@@ -81,6 +90,10 @@ class Simulation {
   HistoryView wall_history_;
   NeighborList list_;
   CellList cells_;
+  SlabColoring coloring_;
+  int colored_slabs_ = -1;  // slab count and axis the coloring was made for
+  int colored_axis_ = -1;
+  PairKernel pair_kernel_ = PairKernel::full_list;
   bool friction_ = false;       // particle-particle tangential forces and history
   bool wall_friction_ = false;  // particle-wall tangential forces and history
   bool any_wall_active_ = false;
