@@ -15,15 +15,16 @@ struct Box {
   // the neighbour cutoff, which the host checks when it sets up the neighbour list. Positions are
   // never wrapped, so the shift can be many box lengths; rounding by truncation keeps this free of
   // libm calls in the innermost loop.
-  KOKKOS_INLINE_FUNCTION static double nearest(double d, double L) {
-    const double q = d / L;
+  KOKKOS_INLINE_FUNCTION static double nearest(double d, double L, double inv_L) {
+    const double q = d * inv_L;
     const double shift = static_cast<double>(static_cast<long long>(q >= 0.0 ? q + 0.5 : q - 0.5));
     return d - L * shift;
   }
+  // 1 / L is loop-invariant where a kernel keeps its Box in a local copy, so the compiler hoists it.
   KOKKOS_INLINE_FUNCTION Vec3 minimum_image(Vec3 d) const {
-    if (periodic[0]) d.x = nearest(d.x, hi[0] - lo[0]);
-    if (periodic[1]) d.y = nearest(d.y, hi[1] - lo[1]);
-    if (periodic[2]) d.z = nearest(d.z, hi[2] - lo[2]);
+    if (periodic[0]) d.x = nearest(d.x, hi[0] - lo[0], 1.0 / (hi[0] - lo[0]));
+    if (periodic[1]) d.y = nearest(d.y, hi[1] - lo[1], 1.0 / (hi[1] - lo[1]));
+    if (periodic[2]) d.z = nearest(d.z, hi[2] - lo[2], 1.0 / (hi[2] - lo[2]));
     return d;
   }
 
