@@ -11,6 +11,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(KDEM_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(KDEM_BUILD_PERF "Build the benchmarks in perf/" ON)
+option(KDEM_NATIVE "Compile for this machine's CPU (-march=native: FMA and wider vectors)" OFF)
+if(KDEM_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 find_package(Kokkos 3.4 REQUIRED)
 message(STATUS "kdem: Kokkos ${Kokkos_VERSION} from ${Kokkos_DIR}")
