@@ -48,6 +48,7 @@ void check_case(const Case& c, uint64_t seed) {
   auto nb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list.neighbors);
   auto cnt = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list.count);
   auto pid = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list.partner_ids);
+  auto img = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list.images);
   long pairs = 0;
   for (int i = 0; i < c.n; ++i) {
     std::vector<int> brute;
@@ -60,7 +61,13 @@ void check_case(const Case& c, uint64_t seed) {
     std::vector<int> got(&nb(i, 0), &nb(i, 0) + cnt(i));
     // Rows are sorted by partner id (ids equal indices here) and carry the ids alongside.
     REQUIRE(std::is_sorted(got.begin(), got.end()));
-    for (int k = 0; k < cnt(i); ++k) REQUIRE(pid(i, k) == got[k]);
+    for (int k = 0; k < cnt(i); ++k) {
+      REQUIRE(pid(i, k) == got[k]);
+      // The stored pair image reproduces the minimum image bit for bit.
+      const Vec3 raw = s[i].x - s[got[k]].x;
+      const Vec3 a = box.apply_image(raw, img(i, k)), b = box.minimum_image(raw);
+      REQUIRE((a.x == b.x && a.y == b.y && a.z == b.z));
+    }
     REQUIRE(got == brute);
     pairs += brute.size();
   }

@@ -28,6 +28,31 @@ struct Box {
     return d;
   }
 
+  // Periodic image of a pair, fixed at the neighbour build: positions are never wrapped and move less
+  // than half a skin between builds, so the number of box lengths separating the partners' stored
+  // coordinates stays what it was at the build. Packed as three signed 10-bit counts.
+  static constexpr int kImageLimit = 511;
+  KOKKOS_INLINE_FUNCTION static int image_count(double d, double inv_L) {
+    const double q = d * inv_L;
+    return static_cast<int>(static_cast<long long>(q >= 0.0 ? q + 0.5 : q - 0.5));
+  }
+  KOKKOS_INLINE_FUNCTION int image_code(const Vec3& d) const {
+    int code = 0;
+    const double c[3] = {d.x, d.y, d.z};
+    for (int a = 0; a < 3; ++a) {
+      const int n = periodic[a] ? image_count(c[a], 1.0 / (hi[a] - lo[a])) : 0;
+      code |= ((n + kImageLimit) & 1023) << (10 * a);
+    }
+    return code;
+  }
+  // d - L n on each periodic axis: the same arithmetic, and so the same bits, as minimum_image.
+  KOKKOS_INLINE_FUNCTION Vec3 apply_image(Vec3 d, int code) const {
+    if (periodic[0]) d.x -= (hi[0] - lo[0]) * static_cast<double>((code & 1023) - kImageLimit);
+    if (periodic[1]) d.y -= (hi[1] - lo[1]) * static_cast<double>(((code >> 10) & 1023) - kImageLimit);
+    if (periodic[2]) d.z -= (hi[2] - lo[2]) * static_cast<double>(((code >> 20) & 1023) - kImageLimit);
+    return d;
+  }
+
   // A coordinate mapped into [lo, hi) on a periodic axis (unchanged on the others).
   KOKKOS_INLINE_FUNCTION double wrap(double x, int a) const {
     if (!periodic[a]) return x;

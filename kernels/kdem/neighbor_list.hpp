@@ -16,6 +16,7 @@ struct NeighborList {
   double skin = 0.0;
   int capacity = 0;      // slots per row
   Int2View neighbors;    // (n, capacity) partner indices, valid for k < count(i)
+  Int2View images;       // (n, capacity) periodic image of each pair (Box::image_code), fixed per build
   IntView count;         // partners per particle
   HistoryView history;   // (n, capacity, 3) shear displacement per slot; empty if frictionless
   Int2View partner_ids;  // (n, capacity) global id of each slot's partner; empty if frictionless
@@ -53,7 +54,7 @@ KOKKOS_INLINE_FUNCTION AxisStencil axis_stencil(int c, int n, bool periodic) {
 // Fills the rows; returns the largest row length found (rows longer than `capacity` are truncated
 // and must be refilled after growing).
 inline int fill_neighbor_rows(const Particles& p, const Box& box, const CellList& cells, double skin,
-                              Int2View neighbors, IntView count, int capacity) {
+                              Int2View neighbors, Int2View images, IntView count, int capacity) {
   auto x = p.x;
   auto radius = p.radius;
   auto id = p.id;
@@ -80,10 +81,14 @@ inline int fill_neighbor_rows(const Particles& p, const Box& box, const CellList
               for (int s = cell_start(cell); s < cell_start(cell + 1); ++s) {
                 const int j = sorted(s);
                 if (j == i) continue;
-                const Vec3 d = b.minimum_image(xi - load3(x, j));
+                const Vec3 raw = xi - load3(x, j);
+                const Vec3 d = b.minimum_image(raw);
                 const double cut = ri + radius(j) + skin;
                 if (dot(d, d) < cut * cut) {
-                  if (found < capacity) neighbors(i, found) = j;
+                  if (found < capacity) {
+                    neighbors(i, found) = j;
+                    images(i, found) = b.image_code(raw);
+                  }
                   ++found;
                 }
               }
@@ -93,13 +98,16 @@ inline int fill_neighbor_rows(const Particles& p, const Box& box, const CellList
           // Insertion sort by partner id: rows are short (tens of entries).
           for (int a = 1; a < found; ++a) {
             const int key = neighbors(i, a);
+            const int key_image = images(i, a);
             const int key_id = id(key);
             int k = a - 1;
             while (k >= 0 && id(neighbors(i, k)) > key_id) {
               neighbors(i, k + 1) = neighbors(i, k);
+              images(i, k + 1) = images(i, k);
               --k;
             }
             neighbors(i, k + 1) = key;
+            images(i, k + 1) = key_image;
           }
         }
         if (found > local_max) local_max = found;
@@ -130,9 +138,12 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
   list.count = IntView("neighbor_count", n);
   for (;;) {
     if (list.neighbors.extent(0) != static_cast<size_t>(n) ||
-        list.neighbors.extent(1) != static_cast<size_t>(list.capacity))
+        list.neighbors.extent(1) != static_cast<size_t>(list.capacity)) {
       list.neighbors = Int2View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "neighbors"), n, list.capacity);
-    const int max_count = fill_neighbor_rows(p, box, cells, list.skin, list.neighbors, list.count, list.capacity);
+      list.images = Int2View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "neighbor_images"), n, list.capacity);
+    }
+    const int max_count =
+        fill_neighbor_rows(p, box, cells, list.skin, list.neighbors, list.images, list.count, list.capacity);
     if (max_count <= list.capacity) break;
     list.capacity = max_count + max_count / 4 + 4;
     ++list.grow_events;

@@ -20,6 +20,7 @@ void compute_pair_forces(const Particles& p, const Box& box, const NeighborList&
   auto radius = p.radius;
   auto mass = p.mass;
   auto nb = list.neighbors;
+  auto images = list.images;
   auto count = list.count;
   auto hist = list.history;
   const Box b = box;
@@ -39,7 +40,7 @@ void compute_pair_forces(const Particles& p, const Box& box, const NeighborList&
         const int nj = count(i);
         for (int k = 0; k < nj; ++k) {
           const int j = nb(i, k);
-          const Vec3 del = b.minimum_image(xi - load3(x, j));
+          const Vec3 del = b.apply_image(xi - load3(x, j), images(i, k));
           const double rsq = dot(del, del);
           const double rj = radius(j);
           const double radsum = ri + rj;

@@ -58,6 +58,7 @@ void compute_pair_forces_colored(const Particles& p, const Box& box, const Neigh
   auto radius = p.radius;
   auto mass = p.mass;
   auto nb = list.neighbors;
+  auto images = list.images;
   auto count = list.count;
   auto first_owned = list.first_owned;
   auto hist = list.history;
@@ -95,7 +96,7 @@ void compute_pair_forces_colored(const Particles& p, const Box& box, const Neigh
             const int nj = count(i);
             for (int k = first_owned(i); k < nj; ++k) {
               const int j = nb(i, k);
-              const Vec3 del = b.minimum_image(xi - load3(x, j));
+              const Vec3 del = b.apply_image(xi - load3(x, j), images(i, k));
               const double rsq = dot(del, del);
               const double rj = radius(j);
               const double radsum = ri + rj;

@@ -86,8 +86,36 @@ void Simulation::apply_order(const IntView& order) {
   list_.x_at_build = Vec3View();
 }
 
+// Positions are never wrapped into a periodic box (so nothing depends on rebuild timing), but pair
+// images are stored in 10 bits per axis: a particle that has drifted more than 200 box lengths away is
+// brought back by whole box lengths, which is exact physics and changes only round-off.
+void Simulation::recenter_far_particles() {
+  bool any_periodic = false;
+  for (int a = 0; a < 3; ++a) any_periodic = any_periodic || s_.box.periodic[a];
+  if (!any_periodic) return;
+  auto x = p_.x;
+  const Box b = s_.box;
+  double far = 0.0;
+  Kokkos::parallel_reduce(
+      "kdem::periodic_drift", Kokkos::RangePolicy<ExecSpace>(0, p_.n),
+      KOKKOS_LAMBDA(int i, double& m) {
+        for (int a = 0; a < 3; ++a)
+          if (b.periodic[a]) {
+            const double k = fabs((x(i, a) - b.lo[a]) / (b.hi[a] - b.lo[a]));
+            m = k > m ? k : m;
+          }
+      },
+      Kokkos::Max<double>(far));
+  if (far < 200.0) return;
+  Kokkos::parallel_for(
+      "kdem::recenter", Kokkos::RangePolicy<ExecSpace>(0, p_.n), KOKKOS_LAMBDA(int i) {
+        for (int a = 0; a < 3; ++a) x(i, a) = b.wrap(x(i, a), a);
+      });
+}
+
 void Simulation::rebuild_neighbors(bool reorder) {
   Kokkos::Timer timer;
+  recenter_far_particles();
   const double cutoff = 2.0 * max_radius_ + s_.skin;
   const CellGrid grid = make_cell_grid(s_.box, cutoff, 2L * p_.n + 1024);
   cells_.build(p_, s_.box, grid);

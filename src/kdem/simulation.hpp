@@ -82,6 +82,7 @@ class Simulation {
   void compute_forces(bool update_history);
   void apply_order(const IntView& order);  // gather every per-particle array (history rows too)
   void refresh_max_radius();
+  void recenter_far_particles();
 
   EngineSettings s_;
   Particles p_;
