@@ -33,10 +33,63 @@ KOKKOS_INLINE_FUNCTION bool wall_branch(const PlaneWall& w, const Vec3& x, Vec3&
 
 using WallView = Kokkos::View<PlaneWall*, MemSpace>;
 
-// Adds wall forces and torques. wall_history is (n, nwalls, 3); empty when no wall has friction.
+// The particles that may touch an active wall before the next neighbour build: within radius + skin
+// of it (either side) now, since nothing moves more than half a skin between builds. `masks` holds a
+// bit per wall (at most 32 walls). Everyone else has no wall contact and zero wall history.
+struct WallCandidates {
+  IntView particles;
+  IntView masks;
+  int count = 0;
+};
+
+inline void find_wall_candidates(const Particles& p, const WallView& walls, int nwalls, double skin,
+                                 WallCandidates& out) {
+  auto x = p.x;
+  auto radius = p.radius;
+  auto wl = walls;
+  IntView mask("wall_mask", p.n);
+  Kokkos::parallel_for(
+      "kdem::wall_candidates::mask", Kokkos::RangePolicy<ExecSpace>(0, p.n), KOKKOS_LAMBDA(int i) {
+        const Vec3 xi = load3(x, i);
+        const double reach = radius(i) + skin;
+        int m = 0;
+        for (int w = 0; w < nwalls; ++w) {
+          const PlaneWall& wall = wl(w);
+          if (!wall.active) continue;
+          PlaneWall front = wall;  // distance from either side of the wall
+          if (dot(xi - wall.point, wall.normal) < 0.0) front.normal = -wall.normal;
+          Vec3 del;
+          if (wall_branch(front, xi, del) ? dot(del, del) < reach * reach : true) m |= 1 << w;
+        }
+        mask(i) = m;
+      });
+  int count = 0;
+  Kokkos::parallel_reduce(
+      "kdem::wall_candidates::count", Kokkos::RangePolicy<ExecSpace>(0, p.n),
+      KOKKOS_LAMBDA(int i, int& c) { c += mask(i) != 0 ? 1 : 0; }, count);
+  out.count = count;
+  out.particles = IntView("wall_candidates", count);
+  out.masks = IntView("wall_candidate_masks", count);
+  auto cand = out.particles;
+  auto cmask = out.masks;
+  Kokkos::parallel_scan(
+      "kdem::wall_candidates::fill", Kokkos::RangePolicy<ExecSpace>(0, p.n),
+      KOKKOS_LAMBDA(int i, int& running, bool final) {
+        if (mask(i) != 0) {
+          if (final) {
+            cand(running) = i;
+            cmask(running) = mask(i);
+          }
+          running += 1;
+        }
+      });
+}
+
+// Adds wall forces and torques for the candidates. wall_history is (n, nwalls, 3); empty when no
+// wall has friction.
 template <bool Friction>
-void add_wall_forces(const Particles& p, const WallView& walls, int nwalls, const HistoryView& wall_history,
-                     double dt, bool update_history) {
+void add_wall_forces(const Particles& p, const WallView& walls, int nwalls, const WallCandidates& candidates,
+                     const HistoryView& wall_history, double dt, bool update_history) {
   auto x = p.x;
   auto v = p.v;
   auto omega = p.omega;
@@ -46,15 +99,20 @@ void add_wall_forces(const Particles& p, const WallView& walls, int nwalls, cons
   auto mass = p.mass;
   auto hist = wall_history;
   auto wl = walls;
+  auto cand = candidates.particles;
+  auto cmask = candidates.masks;
   Kokkos::parallel_for(
       Friction ? "kdem::wall_forces<friction>" : "kdem::wall_forces<frictionless>",
-      Kokkos::RangePolicy<ExecSpace>(0, p.n), KOKKOS_LAMBDA(int i) {
+      Kokkos::RangePolicy<ExecSpace>(0, candidates.count), KOKKOS_LAMBDA(int c) {
+        const int i = cand(c);
+        const int near = cmask(c);
         const Vec3 xi = load3(x, i);
         const double ri = radius(i);
         Vec3 fi = {0.0, 0.0, 0.0};
         Vec3 lever = {0.0, 0.0, 0.0};
         bool touched = false;
         for (int w = 0; w < nwalls; ++w) {
+          if (!(near & (1 << w))) continue;  // out of reach: no contact, no history
           const PlaneWall& wall = wl(w);
           Vec3 del;
           const bool in_front = wall.active && wall_branch(wall, xi, del);

@@ -111,6 +111,8 @@ SceneConfig parse_scene_config(const std::string& text, const std::string& sourc
     t.finish();
     c.walls.push_back(w);
   }
+  if (c.walls.size() > 32)
+    throw ConfigError("config error: [[walls]]: " + std::to_string(c.walls.size()) + " walls given; at most 32 are supported");
   root.finish();
 
   // Stability: the binary collision time of the smallest pair must be resolved by >= 10 steps.

@@ -59,12 +59,14 @@ void Simulation::validate_geometry() const {
 
 void Simulation::set_wall_active(int wall, bool active) {
   if (wall >= static_cast<int>(walls_host_.size())) throw std::out_of_range("wall index out of range");
+  if (walls_host_.size() > 32) throw std::invalid_argument("at most 32 walls are supported");
   if (wall >= 0) {
     walls_host_[wall].active = active ? 1 : 0;
     // A wall switched off forgets its contacts (the kernel also zeroes them on its next pass).
     if (!active && wall_history_.extent(0) > 0)
       Kokkos::deep_copy(Kokkos::subview(wall_history_, Kokkos::ALL, wall, Kokkos::ALL), 0.0);
   }
+  wall_candidates_stale_ = true;
   auto h = Kokkos::create_mirror_view(walls_);
   any_wall_active_ = false;
   for (size_t k = 0; k < walls_host_.size(); ++k) {
@@ -124,6 +126,7 @@ void Simulation::rebuild_neighbors(bool reorder) {
     cells_.build(p_, s_.box, grid);
   }
   build_neighbor_list(list_, p_, s_.box, cells_, friction_);
+  wall_candidates_stale_ = true;
   if (pair_kernel_ == PairKernel::colored &&
       (grid.slabs() != colored_slabs_ || grid.slab_axis() != colored_axis_)) {
     coloring_ = color_slabs(grid.slabs(), s_.box.periodic[grid.slab_axis()]);
@@ -157,10 +160,14 @@ void Simulation::compute_forces(bool update_history) {
   }
   if (any_wall_active_) {
     const int nw = static_cast<int>(walls_host_.size());
+    if (wall_candidates_stale_) {
+      find_wall_candidates(p_, walls_, nw, s_.skin, wall_candidates_);
+      wall_candidates_stale_ = false;
+    }
     if (wall_friction_)
-      add_wall_forces<true>(p_, walls_, nw, wall_history_, s_.dt, update_history);
+      add_wall_forces<true>(p_, walls_, nw, wall_candidates_, wall_history_, s_.dt, update_history);
     else
-      add_wall_forces<false>(p_, walls_, nw, wall_history_, s_.dt, update_history);
+      add_wall_forces<false>(p_, walls_, nw, wall_candidates_, wall_history_, s_.dt, update_history);
     if (profile_) {
       Kokkos::fence();
       times_.wall += timer.seconds();

@@ -89,6 +89,8 @@ class Simulation {
   std::vector<PlaneWall> walls_host_;
   WallView walls_;
   HistoryView wall_history_;
+  WallCandidates wall_candidates_;
+  bool wall_candidates_stale_ = true;
   NeighborList list_;
   CellList cells_;
   SlabColoring coloring_;
