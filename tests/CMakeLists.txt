@@ -6,7 +6,8 @@ add_executable(kdem_tests
   test_collisions.cpp
   test_incline.cpp
   test_rebuild_invariance.cpp
-  test_lammps_parity.cpp)
+  test_lammps_parity.cpp
+  test_engine_features.cpp)
 target_include_directories(kdem_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kdem_tests PRIVATE kdem_core)
 target_compile_definitions(kdem_tests PRIVATE KDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -1,0 +1,153 @@
+// Engine features beyond the contact law: insertion and deletion keep every other particle's state
+// and history, a frictionless scene carries no history, and walls switch on and off.
+#include <catch2/catch.hpp>
+#include <map>
+#include <set>
+
+#include "helpers.hpp"
+
+using namespace kdem;
+using test::Sphere;
+
+namespace {
+
+// A small frictional heap on a floor, developed enough to have contact history.
+Simulation heap(double mu, PairKernel kernel = PairKernel::automatic) {
+  SceneConfig c;
+  c.lo = {0, 0, 0};
+  c.hi = {0.8, 1.0, 0.4};
+  c.periodic = {true, false, true};
+  c.gravity = {0, -981, 0};
+  c.count = 120;
+  c.insert_lo = {0, 0.02, 0};
+  c.insert_hi = c.hi;
+  c.kn = 2.568e6, c.kt = 2.0 / 7.0 * c.kn, c.gamma_n = 5.094e3, c.mu = mu;
+  c.skin = 0.01;
+  c.initial_speed = 0.0;
+  WallConfig floor;
+  floor.point = {0, 0, 0};
+  floor.normal = {0, 1, 0};
+  floor.mu = mu;
+  c.walls = {floor};
+  const auto walls = make_walls(c);
+  EngineSettings s = engine_settings(c);
+  s.pair_kernel = kernel;
+  Simulation sim(s, to_device(insert_particles(c, walls)), walls);
+  sim.setup();
+  sim.run(80000);  // 0.08 s: landed and piling up
+  return sim;
+}
+
+std::map<std::pair<int, int>, std::array<double, 3>> contact_history(const Simulation& sim) {
+  std::map<std::pair<int, int>, std::array<double, 3>> out;
+  const NeighborList& l = sim.neighbor_list();
+  if (l.history.extent(0) == 0) return out;
+  auto id = host_copy(sim.particles().id);
+  auto cnt = host_copy(l.count);
+  auto pid = host_copy(l.partner_ids);
+  auto h = host_copy(l.history);
+  for (int i = 0; i < sim.particles().n; ++i)
+    for (int k = 0; k < cnt(i); ++k)
+      if (h(i, k, 0) != 0 || h(i, k, 1) != 0 || h(i, k, 2) != 0) out[{id(i), pid(i, k)}] = {h(i, k, 0), h(i, k, 1), h(i, k, 2)};
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("deleting particles keeps the others' state and the history of contacts between them", "[engine]") {
+  Simulation sim = heap(0.5);
+  const auto before = contact_history(sim);
+  REQUIRE(before.size() > 20);
+  HostParticles h0 = to_host(sim.particles());
+  // Delete every particle with an odd id.
+  IntView keep("keep", h0.n);
+  auto hk = Kokkos::create_mirror_view(keep);
+  std::set<int> removed;
+  for (int i = 0; i < h0.n; ++i) {
+    hk(i) = h0.id(i) % 2 == 0;
+    if (!hk(i)) removed.insert(h0.id(i));
+  }
+  Kokkos::deep_copy(keep, hk);
+  sim.remove_particles(keep);
+  HostParticles h1 = to_host(sim.particles());
+  REQUIRE(h1.n == h0.n - static_cast<int>(removed.size()));
+  std::map<int, int> row0;
+  for (int i = 0; i < h0.n; ++i) row0[h0.id(i)] = i;
+  for (int i = 0; i < h1.n; ++i) {
+    const int r = row0.at(h1.id(i));
+    REQUIRE(removed.count(h1.id(i)) == 0);
+    for (int a = 0; a < 3; ++a) {
+      CHECK(h1.x(i, a) == h0.x(r, a));
+      CHECK(h1.v(i, a) == h0.v(r, a));
+      CHECK(h1.omega(i, a) == h0.omega(r, a));
+    }
+  }
+  // Every contact between two survivors keeps its history exactly; none refers to a removed particle.
+  const auto after = contact_history(sim);
+  size_t kept = 0;
+  for (const auto& [key, value] : before)
+    if (!removed.count(key.first) && !removed.count(key.second)) {
+      ++kept;
+      REQUIRE(after.count(key) == 1);
+      CHECK(after.at(key) == value);
+    }
+  CHECK(after.size() == kept);
+  sim.run(100);  // and it runs on
+}
+
+TEST_CASE("inserting particles keeps existing history; new particles start without it", "[engine]") {
+  Simulation sim = heap(0.5);
+  const auto before = contact_history(sim);
+  HostParticles add = make_host_particles(2);
+  for (int k = 0; k < 2; ++k) {
+    add.id(k) = 1000 + k;
+    add.radius(k) = 0.05;
+    add.mass(k) = sphere_mass(0.05, 2.5);
+    add.x(k, 0) = 0.2 + 0.3 * k, add.x(k, 1) = 0.95, add.x(k, 2) = 0.2;
+  }
+  sim.insert_particles(add);
+  REQUIRE(sim.particles().n == 122);
+  CHECK(contact_history(sim) == before);
+  sim.run(100);
+}
+
+TEST_CASE("a frictionless scene allocates no history and does no rotational work", "[engine]") {
+  Simulation sim = heap(0.0);
+  CHECK_FALSE(sim.friction());
+  CHECK_FALSE(sim.wall_friction());
+  CHECK(sim.neighbor_list().history.extent(0) == 0);
+  CHECK(sim.wall_history().extent(0) == 0);
+  auto w = host_copy(sim.particles().omega);
+  double max_w = 0;
+  for (size_t i = 0; i < w.extent(0); ++i)
+    for (int a = 0; a < 3; ++a) max_w = std::max(max_w, std::fabs(w(i, a)));
+  CHECK(max_w == 0.0);  // no torque ever acts
+}
+
+TEST_CASE("a gate wall holds a sphere while on and lets it fall when switched off", "[engine][walls]") {
+  const HookeParams c = test::spec_contact(0.5);
+  EngineSettings s = test::open_box(2.0, c, {0, -981, 0});
+  // A bounded gate: the strip x in [-0.5, 0.5] of the plane y = 0.
+  PlaneWall gate = test::plane_wall({0, 0, 0}, {0, 1, 0}, c);
+  gate.bounded = 1;
+  gate.along = {1, 0, 0};
+  gate.s_lo = -0.5, gate.s_hi = 0.5;
+  const double m = sphere_mass(0.05, 2.5), rest = 0.05 - m * 981 / c.kn;  // static overlap m g / kn
+  Simulation sim(s, test::make_particles({Sphere{{0, rest, 0}, {0, 0, 0}, {0, 0, 0}, 0.05}}), {gate});
+  sim.setup();
+  sim.run(20000);  // 0.02 s resting on the closed gate
+  HostParticles h = to_host(sim.particles());
+  CHECK(h.x(0, 1) == Approx(rest).epsilon(1e-9));
+  sim.set_wall_active(0, false);
+  CHECK(sim.wall_history().extent(0) == 1);
+  sim.run(20000);  // free fall for 0.02 s
+  h = to_host(sim.particles());
+  // Free fall from rest; the first half kick after opening still carries the gate's last force
+  // (velocity Verlet uses the force of the previous evaluation): at most g dt of difference.
+  CHECK(h.v(0, 1) == Approx(-981 * 0.02).margin(981 * 1e-6));
+  // Past the end of the strip a sphere misses the gate: the wall ends where its extent says.
+  Simulation edge(s, test::make_particles({Sphere{{0.6, rest, 0}, {0, 0, 0}, {0, 0, 0}, 0.05}}), {gate});
+  edge.setup();
+  edge.run(20000);
+  CHECK(to_host(edge.particles()).x(0, 1) < 0.0);
+}
