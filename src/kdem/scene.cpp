@@ -22,6 +22,9 @@ EngineSettings engine_settings(const SceneConfig& c) {
   s.dt = c.dt;
   s.skin = c.skin;
   s.reorder_every = static_cast<int>(c.reorder_every);
+  s.pair_kernel = c.pair_kernel == "full_list" ? PairKernel::full_list
+                  : c.pair_kernel == "colored" ? PairKernel::colored
+                                               : PairKernel::automatic;
   return s;
 }
 

@@ -84,6 +84,7 @@ SceneConfig parse_scene_config(const std::string& text, const std::string& sourc
     TableReader t = root.table("neighbor");
     c.skin = t.number("skin", Range::positive(), 0.2 * c.diameter);
     c.reorder_every = t.integer("reorder_every", Range::non_negative(), 20);
+    c.pair_kernel = t.string("pair_kernel", {"auto", "full_list", "colored"}, std::string("auto"));
     t.finish();
   }
   for (TableReader& t : root.tables("walls")) {

@@ -43,6 +43,7 @@ struct SceneConfig {
   // [neighbor]
   double skin = 0.0;
   long reorder_every = 0;
+  std::string pair_kernel = "auto";  // "auto", "full_list" or "colored" (see EngineSettings)
   // [[walls]]
   std::vector<WallConfig> walls;
 

@@ -71,7 +71,9 @@ class Simulation {
   bool friction() const { return friction_; }
   PairKernel pair_kernel() const { return pair_kernel_; }
   bool wall_friction() const { return wall_friction_; }
-  double kinetic_energy() const;  // translational + rotational [erg]
+  // Translational + rotational [erg]; a device reduction, whose last bits depend on the thread count
+  // (host_kinetic_energy in runner.hpp sums in index order for output).
+  double kinetic_energy() const;
   double max_radius() const { return max_radius_; }
 
   void set_profiling(bool on) { profile_ = on; }
