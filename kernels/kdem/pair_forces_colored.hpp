@@ -13,6 +13,7 @@
 #include "kdem/cell_list.hpp"
 #include "kdem/contact_hooke_history.hpp"
 #include "kdem/neighbor_list.hpp"
+#include "kdem/pair_slot.hpp"
 
 namespace kdem {
 
@@ -50,24 +51,18 @@ template <bool Friction>
 void compute_pair_forces_colored(const Particles& p, const Box& box, const NeighborList& list, const CellList& cells,
                                  const SlabColoring& coloring, const HookeParams& hp, const Vec3& gravity, double dt,
                                  bool update_history) {
-  auto x = p.x;
-  auto v = p.v;
-  auto omega = p.omega;
+  const PairSlotEvaluator slot(p, list, box, hp, dt, update_history);
   auto f = p.f;
   auto torque = p.torque;
-  auto radius = p.radius;
   auto mass = p.mass;
+  auto radius = p.radius;
   auto nb = list.neighbors;
-  auto images = list.images;
   auto count = list.count;
   auto first_owned = list.first_owned;
-  auto hist = list.history;
   auto cell_start = cells.cell_start;
   auto sorted = cells.sorted;
   auto slabs = coloring.slabs;
   const int per_slab = cells.grid.cells_per_slab();
-  const Box b = box;
-  const HookeParams c = hp;
   const Vec3 g = gravity;
 
   Kokkos::parallel_for(
@@ -85,48 +80,23 @@ void compute_pair_forces_colored(const Particles& p, const Box& box, const Neigh
           const int begin = cell_start(slab * per_slab), end = cell_start((slab + 1) * per_slab);
           for (int s = begin; s < end; ++s) {
             const int i = sorted(s);
-            const Vec3 xi = load3(x, i);
-            const Vec3 vi = load3(v, i);
-            const double ri = radius(i);
-            const double mi = mass(i);
-            Vec3 wi = {0.0, 0.0, 0.0};
-            if (Friction) wi = ri * load3(omega, i);
+            const RowOwner o = slot.owner<Friction>(i);
             Vec3 fi = {0.0, 0.0, 0.0};
             Vec3 lever_i = {0.0, 0.0, 0.0};
             const int nj = count(i);
-            for (int k = first_owned(i); k < nj; ++k) {
+            for (int k = first_owned(i); k < nj; ++k) {  // the pairs i owns
               const int j = nb(i, k);
-              const Vec3 del = b.apply_image(xi - load3(x, j), images(i, k));
-              const double rsq = dot(del, del);
-              const double rj = radius(j);
-              const double radsum = ri + rj;
-              if (rsq >= radsum * radsum) {
-                if (Friction && (hist(i, k, 0) != 0.0 || hist(i, k, 1) != 0.0 || hist(i, k, 2) != 0.0))
-                  for (int a = 0; a < 3; ++a) hist(i, k, a) = 0.0;  // contact open: history deleted
-                continue;
-              }
-              const double mj = mass(j);
-              const double meff = mi * mj / (mi + mj);
-              Vec3 shear = {0.0, 0.0, 0.0};
-              Vec3 w_sum = {0.0, 0.0, 0.0};
-              if (Friction) {
-                shear = {hist(i, k, 0), hist(i, k, 1), hist(i, k, 2)};
-                w_sum = wi + rj * load3(omega, j);
-              }
-              const ContactForce cf = hooke_history_contact<Friction>(c, del, rsq, radsum, vi - load3(v, j), w_sum,
-                                                                      meff, dt, update_history, shear);
+              ContactForce cf;
+              if (!slot.evaluate<Friction>(o, i, k, j, cf)) continue;
               fi += cf.force;
-              store3(f, j, load3(f, j) - cf.force);
+              store3(f, j, load3(f, j) - cf.force);  // the reaction, written by the owner alone
               if (Friction) {
                 lever_i += cf.torque_lever;
-                store3(torque, j, load3(torque, j) - rj * cf.torque_lever);
-                hist(i, k, 0) = shear.x;
-                hist(i, k, 1) = shear.y;
-                hist(i, k, 2) = shear.z;
+                store3(torque, j, load3(torque, j) - radius(j) * cf.torque_lever);
               }
             }
             store3(f, i, load3(f, i) + fi);
-            if (Friction) store3(torque, i, load3(torque, i) - ri * lever_i);
+            if (Friction) store3(torque, i, load3(torque, i) - o.r * lever_i);
           }
         });
   }
