@@ -21,7 +21,6 @@ namespace kdem {
 struct SlabColoring {
   std::vector<int> offsets;
   IntView slabs;
-  std::vector<int> host_slabs;
   int colors() const { return static_cast<int>(offsets.size()) - 1; }
 };
 
@@ -33,15 +32,16 @@ inline SlabColoring color_slabs(int nslabs, bool periodic) {
   for (int s = 0; s < regular; ++s) groups[s % 3].push_back(s);
   for (int s = regular; s < nslabs; ++s) groups.push_back({s});
   SlabColoring c;
+  std::vector<int> host_slabs;
   c.offsets.push_back(0);
   for (const auto& g : groups) {
     if (g.empty()) continue;
-    c.host_slabs.insert(c.host_slabs.end(), g.begin(), g.end());
-    c.offsets.push_back(static_cast<int>(c.host_slabs.size()));
+    host_slabs.insert(host_slabs.end(), g.begin(), g.end());
+    c.offsets.push_back(static_cast<int>(host_slabs.size()));
   }
-  c.slabs = IntView("slab_colors", c.host_slabs.size());
+  c.slabs = IntView("slab_colors", host_slabs.size());
   auto h = Kokkos::create_mirror_view(c.slabs);
-  for (size_t k = 0; k < c.host_slabs.size(); ++k) h(k) = c.host_slabs[k];
+  for (size_t k = 0; k < host_slabs.size(); ++k) h(k) = host_slabs[k];
   Kokkos::deep_copy(c.slabs, h);
   return c;
 }

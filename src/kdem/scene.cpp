@@ -50,24 +50,24 @@ HostParticles insert_particles(const SceneConfig& c, const std::vector<PlaneWall
   const double spacing = d_max * 1.02;
   int n[3];
   double step[3];
+  bool full_periodic[3];
   for (int a = 0; a < 3; ++a) {
     const double L = c.insert_hi[a] - c.insert_lo[a];
     // A periodic axis filled end to end must also leave a gap across the boundary.
-    const bool full_periodic = c.periodic[a] && c.insert_lo[a] == c.lo[a] && c.insert_hi[a] == c.hi[a];
-    n[a] = full_periodic ? static_cast<int>(std::floor(L / spacing)) : static_cast<int>(std::floor((L - d_max) / spacing)) + 1;
+    full_periodic[a] = c.periodic[a] && c.insert_lo[a] == c.lo[a] && c.insert_hi[a] == c.hi[a];
+    n[a] = full_periodic[a] ? static_cast<int>(std::floor(L / spacing)) : static_cast<int>(std::floor((L - d_max) / spacing)) + 1;
     n[a] = std::max(n[a], 0);
-    step[a] = full_periodic && n[a] > 0 ? L / n[a] : spacing;
+    step[a] = full_periodic[a] && n[a] > 0 ? L / n[a] : spacing;
   }
+  // Site i along axis a: centred in its slot on a fully periodic axis, else a radius in from the edge.
+  auto site = [&](int a, int i) {
+    return c.insert_lo[a] + (full_periodic[a] ? (i + 0.5) * step[a] : 0.5 * d_max + i * step[a]);
+  };
   std::vector<Vec3> sites;
   for (int k = 0; k < n[2]; ++k)
     for (int j = 0; j < n[1]; ++j)
       for (int i = 0; i < n[0]; ++i) {
-        const bool fp0 = c.periodic[0] && c.insert_lo[0] == c.lo[0] && c.insert_hi[0] == c.hi[0];
-        const bool fp1 = c.periodic[1] && c.insert_lo[1] == c.lo[1] && c.insert_hi[1] == c.hi[1];
-        const bool fp2 = c.periodic[2] && c.insert_lo[2] == c.lo[2] && c.insert_hi[2] == c.hi[2];
-        const Vec3 s = {c.insert_lo[0] + (fp0 ? (i + 0.5) * step[0] : 0.5 * d_max + i * step[0]),
-                        c.insert_lo[1] + (fp1 ? (j + 0.5) * step[1] : 0.5 * d_max + j * step[1]),
-                        c.insert_lo[2] + (fp2 ? (k + 0.5) * step[2] : 0.5 * d_max + k * step[2])};
+        const Vec3 s = {site(0, i), site(1, j), site(2, k)};
         // Clear of every active wall by more than a radius: in front of an unbounded wall, and away
         // from a bounded one on either side.
         bool clear = true;

@@ -16,8 +16,9 @@ Simulation::Simulation(const EngineSettings& settings, const Particles& particle
     : s_(settings), p_(particles), walls_host_(walls) {
   friction_ = s_.contact.mu > 0.0;
   for (const auto& w : walls_host_) wall_friction_ = wall_friction_ || w.contact.mu > 0.0;
+  if (walls_host_.size() > 32) throw std::invalid_argument("at most 32 walls are supported");
   walls_ = WallView("walls", walls_host_.size());
-  set_wall_active(-1, true);  // uploads the walls
+  upload_walls();
   if (wall_friction_) wall_history_ = HistoryView("wall_history", p_.n, walls_host_.size());
   pair_kernel_ = s_.pair_kernel;
   if (pair_kernel_ == PairKernel::automatic)
@@ -58,14 +59,15 @@ void Simulation::validate_geometry() const {
 }
 
 void Simulation::set_wall_active(int wall, bool active) {
-  if (wall >= static_cast<int>(walls_host_.size())) throw std::out_of_range("wall index out of range");
-  if (walls_host_.size() > 32) throw std::invalid_argument("at most 32 walls are supported");
-  if (wall >= 0) {
-    walls_host_[wall].active = active ? 1 : 0;
-    // A wall switched off forgets its contacts (the kernel also zeroes them on its next pass).
-    if (!active && wall_history_.extent(0) > 0)
-      Kokkos::deep_copy(Kokkos::subview(wall_history_, Kokkos::ALL, wall, Kokkos::ALL), 0.0);
-  }
+  if (wall < 0 || wall >= static_cast<int>(walls_host_.size())) throw std::out_of_range("wall index out of range");
+  walls_host_[wall].active = active ? 1 : 0;
+  // A wall switched off forgets its contacts (the kernel also zeroes them on its next pass).
+  if (!active && wall_history_.extent(0) > 0)
+    Kokkos::deep_copy(Kokkos::subview(wall_history_, Kokkos::ALL, wall, Kokkos::ALL), 0.0);
+  upload_walls();
+}
+
+void Simulation::upload_walls() {
   wall_candidates_stale_ = true;
   auto h = Kokkos::create_mirror_view(walls_);
   any_wall_active_ = false;
