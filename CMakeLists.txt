@@ -48,14 +48,19 @@ target_link_libraries(kdem_kernel_header_check PRIVATE kdem_kernels)
 # src/: host modules (config, scene, driver, output).
 find_path(TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
 find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+enable_language(C)  # FindHDF5 test-compiles its C component with the C compiler
+find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(kdem_core
   src/kdem/config_reader.cpp
+  src/kdem/h5_output.cpp
+  src/kdem/xdmf.cpp
   src/kdem/scene_config.cpp
   src/kdem/scene.cpp
   src/kdem/simulation.cpp
   src/kdem/runner.cpp)
 target_include_directories(kdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${TOMLPP_INCLUDE_DIR})
 target_link_libraries(kdem_core PUBLIC kdem_kernels)
+target_link_libraries(kdem_core PRIVATE HDF5::HDF5)  # hdf5.h stays out of kdem headers
 target_compile_options(kdem_core PRIVATE -Wall -Wextra)
 # sqrt without errno handling: same results, no branch to libm in the contact loop.
 target_compile_options(kdem_kernels INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>)

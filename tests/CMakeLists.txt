@@ -2,6 +2,7 @@ find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 
 add_executable(kdem_tests
   test_main.cpp
+  test_h5_output.cpp
   test_neighbor_list.cpp
   test_collisions.cpp
   test_incline.cpp
@@ -10,6 +11,7 @@ add_executable(kdem_tests
   test_engine_features.cpp)
 target_include_directories(kdem_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kdem_tests PRIVATE kdem_core)
+target_link_libraries(kdem_tests PRIVATE HDF5::HDF5)  # test_h5_output reads files back with the C API
 target_compile_definitions(kdem_tests PRIVATE KDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # Every test runs on the OpenMP backend with 1 and with 2 threads, so races show up.
