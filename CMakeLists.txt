@@ -46,6 +46,7 @@ add_library(kdem_kernel_header_check OBJECT ${KDEM_KERNEL_CHECK_SOURCES})
 target_link_libraries(kdem_kernel_header_check PRIVATE kdem_kernels)
 
 # src/: host modules (config, scene, driver, output).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_path(TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
 find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 enable_language(C)  # FindHDF5 test-compiles its C component with the C compiler
@@ -57,9 +58,17 @@ add_library(kdem_core
   src/kdem/scene_config.cpp
   src/kdem/scene.cpp
   src/kdem/simulation.cpp
-  src/kdem/runner.cpp)
+  src/kdem/runner.cpp
+  src/kdem/flow_fit.cpp
+  src/kdem/hopper_config.cpp
+  src/kdem/hopper_geometry.cpp
+  src/kdem/hopper_fill.cpp
+  src/kdem/hopper_protocol.cpp
+  src/kdem/hopper_study.cpp
+  src/kdem/interrupt.cpp)
 target_include_directories(kdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${TOMLPP_INCLUDE_DIR})
 target_link_libraries(kdem_core PUBLIC kdem_kernels)
+target_link_libraries(kdem_core PRIVATE Eigen3::Eigen)
 target_link_libraries(kdem_core PRIVATE HDF5::HDF5)  # hdf5.h stays out of kdem headers
 target_compile_options(kdem_core PRIVATE -Wall -Wextra)
 # sqrt without errno handling: same results, no branch to libm in the contact loop.

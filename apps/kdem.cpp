@@ -1,10 +1,13 @@
-// kdem: the command-line entry point. Exit status: 0 success, 2 bad input, 1 failed run.
+// kdem: the command-line entry point. Exit status: 0 success, 2 bad input, 1 failed run, 130 interrupted
+// (Ctrl-C; the output is still valid and marked incomplete).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <string>
 
 #include "kdem/config_reader.hpp"
+#include "kdem/hopper_config.hpp"
+#include "kdem/hopper_study.hpp"
 #include "kdem/kokkos_session.hpp"
 #include "kdem/runner.hpp"
 #include "kdem/scene_config.hpp"
@@ -33,8 +36,15 @@ int main(int argc, char** argv) {
 
   // Validate the config before starting Kokkos, so bad input never pays for (or crashes in) set-up.
   kdem::SceneConfig config;
+  kdem::HopperConfig hopper;
+  bool is_hopper = false;
   try {
-    config = kdem::load_scene_config(config_path);
+    const std::string text = kdem::read_config_file(config_path);
+    is_hopper = kdem::config_scene_kind(text, config_path) == "hopper";
+    if (is_hopper)
+      hopper = kdem::parse_hopper_config(text, config_path);
+    else
+      config = kdem::parse_scene_config(text, config_path);
   } catch (const kdem::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
@@ -42,6 +52,22 @@ int main(int argc, char** argv) {
 
   kdem::KokkosSession kokkos(threads);
   try {
+    if (is_hopper) {
+      kdem::StudyOptions options;
+      options.out_dir = out_dir;
+      options.progress = !quiet;
+      const kdem::StudyResult r = kdem::run_hopper_study(hopper, options);
+      std::printf("kdem run: hopper, %d of %ld replicas, m = %.4g +- %.2g (dimensionless), %.1f s, %.3g particle-steps/s; "
+                  "output in %s\n",
+                  r.replicas_done, hopper.replicas, r.m_dot_dimless, r.m_dot_dimless_se, r.wall_seconds,
+                  r.particle_steps_per_second, out_dir.c_str());
+      if (r.interrupted) {
+        std::fprintf(stderr, "kdem run: interrupted; %s/hopper.h5 and summary.json are marked incomplete\n",
+                     out_dir.c_str());
+        return 130;
+      }
+      return 0;
+    }
     kdem::RunOptions options;
     options.out_dir = out_dir;
     options.progress = !quiet;

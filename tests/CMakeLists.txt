@@ -3,6 +3,7 @@ find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 add_executable(kdem_tests
   test_main.cpp
   test_h5_output.cpp
+  test_hopper.cpp
   test_neighbor_list.cpp
   test_collisions.cpp
   test_incline.cpp
@@ -33,3 +34,9 @@ set_tests_properties(run_thread_determinism cli_exit_status PROPERTIES ENVIRONME
 # kernels/ depends on Kokkos alone: no host-library headers may be included there.
 add_test(NAME kernels_depend_on_kokkos_only
   COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_SOURCE_DIR}/kernels -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/kernel_includes.cmake)
+
+# End-to-end hopper study: output files and keys, and a clean Ctrl-C.
+add_test(NAME hopper_run
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hopper_run.sh $<TARGET_FILE:kdem>
+          ${CMAKE_CURRENT_SOURCE_DIR}/cli/hopper_tiny.toml ${CMAKE_CURRENT_BINARY_DIR}/hopper_run)
+set_tests_properties(hopper_run PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")

@@ -94,31 +94,36 @@ HostParticles insert_particles(const SceneConfig& c, const std::vector<PlaneWall
     throw ConfigError(m.str());
   }
   Rng rng(c.seed);
+  return place_on_sites(sites, c.count, {c.diameter, c.polydispersity, c.density, spacing, c.initial_speed}, rng);
+}
+
+HostParticles place_on_sites(const std::vector<Vec3>& sites, long count, const SiteFill& f, Rng& rng) {
+  if (static_cast<long>(sites.size()) < count) throw std::invalid_argument("place_on_sites: fewer sites than particles");
   // Partial Fisher-Yates: a random subset of the sites, in random order.
   std::vector<int> index(sites.size());
   std::iota(index.begin(), index.end(), 0);
-  for (long k = 0; k < c.count; ++k) {
+  for (long k = 0; k < count; ++k) {
     const long r = k + static_cast<long>(rng.uniform() * (index.size() - k));
     std::swap(index[k], index[std::min<long>(r, index.size() - 1)]);
   }
-  HostParticles h = make_host_particles(static_cast<int>(c.count));
-  for (long k = 0; k < c.count; ++k) {
+  HostParticles h = make_host_particles(static_cast<int>(count));
+  for (long k = 0; k < count; ++k) {
     const Vec3 s = sites[index[k]];
-    const double d = c.diameter * rng.uniform(1.0 - c.polydispersity, 1.0 + c.polydispersity);
+    const double d = f.diameter * rng.uniform(1.0 - f.polydispersity, 1.0 + f.polydispersity);
     h.id(k) = static_cast<int>(k);
     h.radius(k) = 0.5 * d;
-    h.mass(k) = sphere_mass(h.radius(k), c.density);
+    h.mass(k) = sphere_mass(h.radius(k), f.density);
     // Jitter within the site's free space, so a settled bed is not a crystal of stacked columns.
-    const double slack = 0.5 * (spacing - d);
+    const double slack = 0.5 * (f.spacing - d);
     h.x(k, 0) = s.x + slack * rng.uniform(-1.0, 1.0);
     h.x(k, 1) = s.y + slack * rng.uniform(-1.0, 1.0);
     h.x(k, 2) = s.z + slack * rng.uniform(-1.0, 1.0);
     // Direction uniform on the sphere.
     const double u = rng.uniform(-1.0, 1.0), phi = 2.0 * M_PI * rng.uniform();
     const double sxy = std::sqrt(1.0 - u * u);
-    h.v(k, 0) = c.initial_speed * sxy * std::cos(phi);
-    h.v(k, 1) = c.initial_speed * sxy * std::sin(phi);
-    h.v(k, 2) = c.initial_speed * u;
+    h.v(k, 0) = f.initial_speed * sxy * std::cos(phi);
+    h.v(k, 1) = f.initial_speed * sxy * std::sin(phi);
+    h.v(k, 2) = f.initial_speed * u;
   }
   return h;
 }

@@ -2,6 +2,7 @@
 // Turns a validated SceneConfig into engine objects: settings, walls and inserted particles.
 #include <vector>
 
+#include "kdem/random.hpp"
 #include "kdem/scene_config.hpp"
 #include "kdem/simulation.hpp"
 
@@ -16,6 +17,15 @@ std::vector<PlaneWall> make_walls(const SceneConfig& c);
 // uniform in [1 - p, 1 + p] d, random velocity directions of magnitude initial_speed.
 // Throws ConfigError naming [particles].count when the region cannot hold that many.
 HostParticles insert_particles(const SceneConfig& c, const std::vector<PlaneWall>& walls);
+
+// Particles on `count` of the given lattice sites (spacing apart, at least one largest diameter):
+// a random subset in random order, each with a diameter uniform in [1 - p, 1 + p] d, jittered within
+// its site's free space (so a settled bed is not a crystal of stacked columns), and a velocity of
+// magnitude initial_speed in a random direction. Ids are 0..count-1.
+struct SiteFill {
+  double diameter, polydispersity, density, spacing, initial_speed;
+};
+HostParticles place_on_sites(const std::vector<Vec3>& sites, long count, const SiteFill& fill, Rng& rng);
 
 // Mass of a sphere as LAMMPS computes it from diameter and density (same operation order).
 inline double sphere_mass(double radius, double density) {

@@ -24,11 +24,42 @@ constexpr double kDefaultGammaN = 5.094e3;
 
 }  // namespace
 
+void read_contact_table(TableReader& t, double& kn, double& kt, double& gamma_n, double& gamma_t, double& mu) {
+  kn = t.number("kn", Range::positive(), kDefaultKn);
+  kt = t.number("kt", Range::non_negative(), 2.0 / 7.0 * kn);
+  gamma_n = t.number("gamma_n", Range::non_negative(), kDefaultGammaN);
+  gamma_t = t.number("gamma_t", Range::non_negative(), 0.0);
+  mu = t.number("mu", Range::non_negative(), 0.5);
+  if (mu > 0.0 && !(kt > 0.0)) t.fail("kt", "must be > 0 when mu > 0 (the friction history needs a spring)");
+  t.finish();
+}
+
+void check_collision_time_step(double dt, double diameter, double polydispersity, double density, double kn,
+                               double gamma_n) {
+  // Stability: the binary collision time of the smallest pair must be resolved by >= 10 steps.
+  const double d_min = diameter * (1.0 - polydispersity);
+  const double m_min = density * M_PI / 6.0 * d_min * d_min * d_min;
+  const double meff = 0.5 * m_min;
+  const double w0sq = kn / meff - 0.25 * gamma_n * gamma_n;
+  if (w0sq <= 0.0)
+    throw ConfigError("config error: [contact].gamma_n = " + std::to_string(gamma_n) +
+                      " is overdamped for the smallest pair (no collision time); reduce gamma_n below " +
+                      std::to_string(2.0 * std::sqrt(kn / meff)));
+  const double t_coll = M_PI / std::sqrt(w0sq);
+  if (dt > t_coll / 10.0) {
+    std::ostringstream m;
+    m << "config error: [run].dt = " << dt << " s does not resolve the collision time of the smallest pair ("
+      << t_coll << " s); allowed: dt <= " << t_coll / 10.0 << " s (a tenth of it; 1/50 is the usual choice)";
+    throw ConfigError(m.str());
+  }
+}
+
 SceneConfig parse_scene_config(const std::string& text, const std::string& source_name) {
   auto doc = parse_toml(text, source_name);
   toml::table resolved;
   TableReader root(*doc, "", resolved);
   SceneConfig c;
+  root.string("scene", {"box"}, std::string("box"));
 
   {
     TableReader t = root.table("run", true);
@@ -72,13 +103,7 @@ SceneConfig parse_scene_config(const std::string& text, const std::string& sourc
   }
   {
     TableReader t = root.table("contact");
-    c.kn = t.number("kn", Range::positive(), kDefaultKn);
-    c.kt = t.number("kt", Range::non_negative(), 2.0 / 7.0 * c.kn);
-    c.gamma_n = t.number("gamma_n", Range::non_negative(), kDefaultGammaN);
-    c.gamma_t = t.number("gamma_t", Range::non_negative(), 0.0);
-    c.mu = t.number("mu", Range::non_negative(), 0.5);
-    if (c.mu > 0.0 && !(c.kt > 0.0)) t.fail("kt", "must be > 0 when mu > 0 (the friction history needs a spring)");
-    t.finish();
+    read_contact_table(t, c.kn, c.kt, c.gamma_n, c.gamma_t, c.mu);
   }
   {
     TableReader t = root.table("neighbor");
@@ -116,22 +141,7 @@ SceneConfig parse_scene_config(const std::string& text, const std::string& sourc
     throw ConfigError("config error: [[walls]]: " + std::to_string(c.walls.size()) + " walls given; at most 32 are supported");
   root.finish();
 
-  // Stability: the binary collision time of the smallest pair must be resolved by >= 10 steps.
-  const double d_min = c.diameter * (1.0 - c.polydispersity);
-  const double m_min = c.density * M_PI / 6.0 * d_min * d_min * d_min;
-  const double meff = 0.5 * m_min;
-  const double w0sq = c.kn / meff - 0.25 * c.gamma_n * c.gamma_n;
-  if (w0sq <= 0.0)
-    throw ConfigError("config error: [contact].gamma_n = " + std::to_string(c.gamma_n) +
-                      " is overdamped for the smallest pair (no collision time); reduce gamma_n below " +
-                      std::to_string(2.0 * std::sqrt(c.kn / meff)));
-  const double t_coll = M_PI / std::sqrt(w0sq);
-  if (c.dt > t_coll / 10.0) {
-    std::ostringstream m;
-    m << "config error: [run].dt = " << c.dt << " s does not resolve the collision time of the smallest pair ("
-      << t_coll << " s); allowed: dt <= " << t_coll / 10.0 << " s (a tenth of it; 1/50 is the usual choice)";
-    throw ConfigError(m.str());
-  }
+  check_collision_time_step(c.dt, c.diameter, c.polydispersity, c.density, c.kn, c.gamma_n);
 
   c.resolved_toml = to_toml_string(resolved);
   return c;

@@ -50,6 +50,15 @@ struct SceneConfig {
   std::string resolved_toml;  // every value used, defaults included
 };
 
+class TableReader;
+
+// The [contact] table (shared by every scene kind): Silbert L3 defaults, kt = 2/7 kn.
+void read_contact_table(TableReader& t, double& kn, double& kt, double& gamma_n, double& gamma_t, double& mu);
+// Stability: the binary collision time of the smallest pair must span at least 10 steps; throws
+// ConfigError naming [run].dt and the allowed bound otherwise.
+void check_collision_time_step(double dt, double diameter, double polydispersity, double density, double kn,
+                               double gamma_n);
+
 SceneConfig parse_scene_config(const std::string& text, const std::string& source_name);
 SceneConfig load_scene_config(const std::string& path);
 

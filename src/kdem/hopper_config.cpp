@@ -1,0 +1,124 @@
+#include "kdem/hopper_config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "kdem/config_reader.hpp"
+#include "kdem/scene_config.hpp"
+
+namespace kdem {
+
+std::string read_config_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError("config error: cannot open config file '" + path + "'");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string config_scene_kind(const std::string& text, const std::string& source_name) {
+  auto doc = parse_toml(text, source_name);
+  const auto* node = doc->get("scene");
+  if (!node) return "box";
+  const auto* value = node->as_string();
+  if (!value || (value->get() != "box" && value->get() != "hopper"))
+    throw ConfigError("config error: scene: must be \"box\" or \"hopper\"");
+  return value->get();
+}
+
+HopperConfig parse_hopper_config(const std::string& text, const std::string& source_name) {
+  auto doc = parse_toml(text, source_name);
+  toml::table resolved;
+  TableReader root(*doc, "", resolved);
+  HopperConfig c;
+  root.string("scene", {"hopper"});
+  {
+    TableReader t = root.table("run", true);
+    c.dt = t.number("dt", Range::positive(), 1e-6);
+    c.seed = static_cast<uint64_t>(t.integer("seed", Range::non_negative(), 1));
+    c.replicas = t.integer("replicas", Range::closed(1, 10000), 1);
+    t.finish();
+  }
+  {
+    TableReader t = root.table("particles");
+    c.diameter = t.number("diameter", Range::positive(), 0.1);
+    c.polydispersity = t.number("polydispersity", Range::half_open(0.0, 1.0), 0.1);
+    c.density = t.number("density", Range::positive(), 2.5);
+    t.finish();
+  }
+  {
+    TableReader t = root.table("hopper", true);
+    c.orifice_width = t.number("orifice_width", Range::positive());
+    c.wall_angle_deg = t.number("wall_angle", {0.0, 60.0, true, false});
+    c.height = t.number("height", Range::positive());
+    c.below_exit = t.number("below_exit", Range::positive(), 2.0);
+    c.thickness = t.number("thickness", Range::positive());
+    c.wall_mu = t.number("wall_mu", Range::non_negative(), 0.5);
+    // The orifice must pass particles, and the periodic layer must hold the neighbour stencil.
+    if (c.orifice_width <= c.diameter * (1.0 + c.polydispersity))
+      t.fail("orifice_width", "= " + std::to_string(c.orifice_width) +
+                                  " cm must exceed the largest particle diameter (" +
+                                  std::to_string(c.diameter * (1.0 + c.polydispersity)) + " cm)");
+    if (c.below_exit < 2.0 * c.diameter)
+      t.fail("below_exit", "= " + std::to_string(c.below_exit) + " cm must be at least 2 diameters (" +
+                               std::to_string(2.0 * c.diameter) + " cm)");
+    t.finish();
+  }
+  {
+    TableReader t = root.table("contact");
+    read_contact_table(t, c.kn, c.kt, c.gamma_n, c.gamma_t, c.mu);
+  }
+  if (c.wall_mu > 0.0 && !(c.kt > 0.0))
+    throw ConfigError("config error: hopper.wall_mu = " + std::to_string(c.wall_mu) +
+                      " needs [contact].kt > 0 (the wall friction history needs a spring)");
+  {
+    TableReader t = root.table("neighbor");
+    c.skin = t.number("skin", Range::positive(), 0.2 * c.diameter);
+    c.reorder_every = t.integer("reorder_every", Range::non_negative(), 20);
+    c.pair_kernel = t.string("pair_kernel", {"auto", "full_list", "colored"}, std::string("auto"));
+    t.finish();
+  }
+  {
+    TableReader t = root.table("protocol");
+    const double theta = c.wall_angle_deg * M_PI / 180.0;
+    const double r0 = c.orifice_width / (2.0 * std::sin(theta));
+    const double r_top = r0 + c.height / std::cos(theta);
+    c.solid_fraction = t.number("solid_fraction", {0.0, 0.74, true, false}, 0.6);
+    // The paper's r_d = h0 + r0 - 2.6 cm; it must leave a bed above the orifice and stay in the hopper.
+    const double r_d_default = c.height + r0 - 2.6;
+    c.free_surface_radius = t.number("free_surface_radius", {r0, r_top, true, true},
+                                     r_d_default > r0 ? std::optional<double>(r_d_default) : std::nullopt);
+    c.fill_margin = t.number("fill_margin", Range::non_negative(), 3.0 * c.diameter);
+    c.settle_ke = t.number("settle_ke", Range::positive(), 1e-4);
+    c.settle_check_every = t.integer("settle_check_every", Range::closed(1, 1e9), 1000);
+    c.settle_min_time = t.number("settle_min_time", Range::non_negative(), 0.05);
+    c.settle_max_time = t.number("settle_max_time", {c.settle_min_time, 1e6, true, false}, 1.0);
+    c.static_time = t.number("static_time", Range::non_negative(), 0.1);
+    c.startup_taus = t.number("startup_taus", Range::non_negative(), 5.0);
+    c.surface_drop = t.number("surface_drop", {0.0, c.free_surface_radius - r0, true, true}, 0.5);
+    c.flow_max_time = t.number("flow_max_time", Range::positive(), 0.5);
+    c.m_s_dimless = t.number("m_s_dimless", Range::positive(), 32.0);
+    c.tau_dimless = t.number("tau_dimless", Range::positive(), 2.0);
+    c.shaping_source = t.string("shaping_source", {"config", "first_replica"}, std::string("config"));
+    c.flow_sample_every = t.integer("flow_sample_every", Range::closed(1, 1e9), 500);
+    c.flow_bin = t.number("flow_bin", Range::positive(), 0.002);
+    const double samples_per_bin = c.flow_bin / (c.flow_sample_every * c.dt);
+    if (std::fabs(samples_per_bin - std::round(samples_per_bin)) > 1e-6 || std::round(samples_per_bin) < 1)
+      t.fail("flow_bin", "= " + std::to_string(c.flow_bin) + " s must be a whole number (>= 1) of mass samples of " +
+                             std::to_string(c.flow_sample_every * c.dt) + " s (flow_sample_every x dt)");
+    c.remove_every = t.integer("remove_every", Range::closed(1, 1e9), 100);
+    t.finish();
+  }
+  {
+    TableReader t = root.table("output");
+    c.snapshots = t.boolean("snapshots", true);
+    t.finish();
+  }
+  root.finish();
+  check_collision_time_step(c.dt, c.diameter, c.polydispersity, c.density, c.kn, c.gamma_n);
+  c.resolved_toml = to_toml_string(resolved);
+  return c;
+}
+
+}  // namespace kdem

@@ -1,0 +1,62 @@
+#pragma once
+// The hopper study a `kdem run` config with `scene = "hopper"` describes: the wedge's physical
+// parameters (../shared/docs/hopper-study.md §2-§3), the particles and contact law, and the
+// protocol's phase criteria (§4). Loaded and validated from TOML; every error names the key, the
+// value and the allowed range.
+#include <cstdint>
+#include <string>
+
+namespace kdem {
+
+struct HopperConfig {
+  // [run]
+  double dt = 1e-6;
+  uint64_t seed = 1;
+  long replicas = 1;
+  // [hopper]
+  double orifice_width = 0.8;  // D [cm]
+  double wall_angle_deg = 15;  // theta_w
+  double height = 15;          // h0 above the exit [cm]
+  double below_exit = 2;       // h_m [cm]
+  double thickness = 1;        // b [cm]
+  double wall_mu = 0.5;        // mu_w (side walls and gate)
+  // [particles]
+  double diameter = 0.1, polydispersity = 0.1, density = 2.5;
+  // [contact]
+  double kn = 0, kt = 0, gamma_n = 0, gamma_t = 0, mu = 0;
+  // [neighbor]
+  double skin = 0.02;
+  long reorder_every = 20;
+  std::string pair_kernel = "auto";
+  // [protocol]
+  double solid_fraction = 0.6;
+  double free_surface_radius = 0;  // r_d [cm]
+  double fill_margin = 0.3;        // [cm]
+  double settle_ke = 1e-4;         // per particle, in units of m g d_p
+  long settle_check_every = 1000;  // steps
+  double settle_min_time = 0.05, settle_max_time = 1.0;
+  double static_time = 0.1;
+  double startup_taus = 5.0;
+  double surface_drop = 0.5;       // [cm]
+  double flow_max_time = 0.5;
+  double m_s_dimless = 32.0, tau_dimless = 2.0;  // estimates used for r_s
+  std::string shaping_source = "config";         // or "first_replica"
+  long flow_sample_every = 500;
+  double flow_bin = 0.002;
+  long remove_every = 100;
+  // [output]
+  bool snapshots = true;
+
+  double gravity = 981.0;  // along -y [cm/s^2]
+  std::string resolved_toml;
+};
+
+// The scene kind a config declares (top-level `scene`, "box" when absent); throws ConfigError.
+std::string config_scene_kind(const std::string& text, const std::string& source_name);
+
+HopperConfig parse_hopper_config(const std::string& text, const std::string& source_name);
+
+// Reads a whole file; throws ConfigError naming the path when it cannot be opened.
+std::string read_config_file(const std::string& path);
+
+}  // namespace kdem

@@ -1,0 +1,421 @@
+#include "kdem/hopper_protocol.hpp"
+
+#include <Kokkos_Core.hpp>
+#include <Kokkos_Timer.hpp>
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include "kdem/hopper_fill.hpp"
+#include "kdem/runner.hpp"
+#include "kdem/scene.hpp"
+#include "kdem/simulation.hpp"
+
+namespace kdem {
+
+const char* phase_name(Phase p) {
+  switch (p) {
+    case Phase::fill: return "fill";
+    case Phase::settle: return "settle";
+    case Phase::shape: return "shape";
+    case Phase::static_collect: return "static_collect";
+    case Phase::startup: return "startup";
+    case Phase::reshape: return "reshape";
+    case Phase::flow_collect: return "flow_collect";
+    case Phase::close: return "close";
+    case Phase::done: return "done";
+  }
+  return "?";
+}
+
+double shaping_radius(const HopperConfig& c, const HopperGeometry& g, double m_s, double tau) {
+  const double r_d = c.free_surface_radius;
+  return std::sqrt(r_d * r_d + 5.0 * tau * m_s / (g.theta_w * g.thickness * c.density * c.solid_fraction));
+}
+
+double surface_drop_mass(const HopperConfig& c, const HopperGeometry& g) {
+  const double r_d = c.free_surface_radius, r_e = r_d - c.surface_drop;
+  return c.density * c.solid_fraction * g.thickness * g.theta_w * (r_d * r_d - r_e * r_e);
+}
+
+uint64_t replica_seed(uint64_t seed, int replica) {
+  Rng mix(seed ^ (0xA0761D6478BD642Full * (static_cast<uint64_t>(replica) + 1)));
+  return mix.next();
+}
+
+Scales dimensionless_scales(const HopperConfig& c) {
+  const double d = c.diameter, g = c.gravity, rho = c.density;
+  return {d, std::sqrt(d / g), std::sqrt(g * d), rho * g * d, rho * std::sqrt(g) * std::pow(d, 2.5)};
+}
+
+double remove_beyond_radius(Simulation& sim, double R, long& removed) {
+  const HostParticles h = to_host(sim.particles());
+  IntView keep("keep", h.n);
+  auto keep_h = Kokkos::create_mirror_view(keep);
+  double mass = 0.0;
+  removed = 0;
+  for (int i = 0; i < h.n; ++i) {
+    keep_h(i) = HopperGeometry::radius(h.x(i, 0), h.x(i, 1)) > R ? 0 : 1;
+    if (!keep_h(i)) {
+      mass += h.mass(i);
+      ++removed;
+    }
+  }
+  Kokkos::deep_copy(keep, keep_h);
+  sim.remove_particles(keep);
+  return mass;
+}
+
+namespace {
+
+struct Interrupted {};
+
+class ReplicaRunner {
+ public:
+  ReplicaRunner(const HopperConfig& c, const HopperGeometry& g, int replica, double m_s, double tau,
+                const ProtocolHooks& hooks)
+      : c_(c), g_(g), hooks_(hooks) {
+    r_.replica = replica;
+    r_.seed = replica_seed(c.seed, replica);
+    r_.m_s_used = m_s;
+    r_.tau_used = tau;
+    r_.r_d = c.free_surface_radius;
+    r_.r_s = shaping_radius(c, g, m_s, tau);
+    r_.collection_target_mass = surface_drop_mass(c, g);
+  }
+
+  ReplicaResult run() {
+    Kokkos::Timer wall;
+    try {
+      fill();
+      settle();
+      shape();
+      static_collect();
+      startup();
+      reshape();
+      flow_collect();
+      close();
+      r_.complete = true;
+    } catch (const Interrupted&) {
+      finish_phase();
+      r_.stopped_in = phase_name(phase_);
+      if (r_.t_f.size() > 1) analyse();  // the flow series so far is still worth keeping
+    }
+    r_.wall_seconds = wall.seconds();
+    if (sim_) book_mass();
+    return std::move(r_);
+  }
+
+ private:
+  // --- phases ---------------------------------------------------------------------------------
+  void fill() {
+    begin_phase(Phase::fill);
+    const long count = hopper_fill_count(c_, g_, r_.r_s);
+    Rng rng(r_.seed);
+    double top = 0.0;
+    HostParticles h = fill_hopper(c_, g_, count, rng, top);
+    EngineSettings s;
+    s.box = g_.box(std::max(top, g_.y_exit + g_.height) + 2.0 * c_.diameter, 2.0 * c_.diameter);
+    s.contact = {c_.kn, c_.kt, c_.gamma_n, c_.gamma_t, c_.mu};
+    s.gravity = {0.0, -c_.gravity, 0.0};
+    s.dt = c_.dt;
+    s.skin = c_.skin;
+    s.reorder_every = static_cast<int>(c_.reorder_every);
+    s.pair_kernel = c_.pair_kernel == "full_list" ? PairKernel::full_list
+                    : c_.pair_kernel == "colored" ? PairKernel::colored
+                                                  : PairKernel::automatic;
+    box_ = s.box;
+    sim_ = std::make_unique<Simulation>(s, to_device(h), g_.make_walls({c_.kn, c_.kt, c_.gamma_n, c_.gamma_t, c_.wall_mu}));
+    sim_->setup();
+    r_.mass.n_inserted = h.n;
+    for (int i = 0; i < h.n; ++i) r_.mass.inserted += h.mass(i);
+    snapshot("filled");
+    finish_phase();
+  }
+
+  void settle() {
+    begin_phase(Phase::settle);
+    const double m_mean = c_.density * M_PI / 6.0 * std::pow(c_.diameter, 3);
+    const double threshold = c_.settle_ke * m_mean * c_.gravity * c_.diameter;
+    const double t0 = sim_->time();
+    for (;;) {
+      advance(c_.settle_check_every);
+      const double t = sim_->time() - t0;
+      const HostParticles h = to_host(sim_->particles());
+      const double ke_per_particle = h.n > 0 ? host_kinetic_energy(h) / h.n : 0.0;
+      last_ke_ratio_ = ke_per_particle / (m_mean * c_.gravity * c_.diameter);
+      if (t >= c_.settle_min_time && ke_per_particle < threshold) break;
+      if (t > c_.settle_max_time) {
+        std::ostringstream m;
+        m << "replica " << r_.replica << ": the bed did not settle within protocol.settle_max_time = "
+          << c_.settle_max_time << " s (kinetic energy per particle " << last_ke_ratio_
+          << " m g d_p, protocol.settle_ke = " << c_.settle_ke << "); raise either";
+        fail(m.str());
+      }
+    }
+    r_.settle_time = sim_->time() - t0;
+    snapshot("settled");
+    finish_phase();
+  }
+
+  void shape() {
+    begin_phase(Phase::shape);
+    // The bed must reach past r_s, or the free surface would not be the arc the protocol assumes.
+    const HostParticles h = to_host(sim_->particles());
+    double r_max = 0.0;
+    for (int i = 0; i < h.n; ++i)
+      if (h.x(i, 1) > g_.y_exit) r_max = std::max(r_max, HopperGeometry::radius(h.x(i, 0), h.x(i, 1)));
+    if (r_max < r_.r_s + 0.5 * c_.diameter) {
+      std::ostringstream m;
+      m << "replica " << r_.replica << ": the settled bed reaches r = " << r_max << " cm, below the shaping radius r_s = "
+        << r_.r_s << " cm; raise protocol.fill_margin = " << c_.fill_margin << " (or lower protocol.solid_fraction)";
+      fail(m.str());
+    }
+    remove_beyond(r_.r_s);
+    r_.mass.n_removed_shaping = removed_shaping_n_;
+    snapshot("shaped");
+    finish_phase();
+  }
+
+  void static_collect() {
+    begin_phase(Phase::static_collect);
+    advance(steps_for(c_.static_time));
+    snapshot("static_end");
+    finish_phase();
+  }
+
+  void startup() {
+    begin_phase(Phase::startup);
+    sim_->set_wall_active(HopperGeometry::kGate, false);
+    open_time_ = sim_->time();
+    mass_prev_ = mass_above_exit();
+    r_.t_f.push_back(0.0);
+    r_.discharged.push_back(0.0);
+    const long samples =
+        std::max(1L, std::lround(c_.startup_taus * r_.tau_used / (c_.dt * c_.flow_sample_every)));
+    for (long k = 0; k < samples; ++k) {
+      advance(c_.flow_sample_every);
+      sample_flow();
+    }
+    finish_phase();
+  }
+
+  void reshape() {
+    begin_phase(Phase::reshape);
+    // The surface should still be above r_d; if the start-up flow took more than r_s allowed for
+    // (m_s or tau underestimated), the bed is lower than configured during collection.
+    const double above = mass_above_exit();
+    r_.surface_before_reshape = g_.arc_radius_for_area(above / (c_.density * c_.solid_fraction * g_.thickness));
+    if (r_.surface_before_reshape < r_.r_d) {
+      std::ostringstream m;
+      m << "replica " << r_.replica << ": the free surface (" << r_.surface_before_reshape
+        << " cm from the mass above the exit) was already below r_d = " << r_.r_d
+        << " cm before reshaping: the shaping estimates m_s = " << r_.m_s_used << " g/s, tau = " << r_.tau_used
+        << " s are too low (raise protocol.m_s_dimless / tau_dimless, or use shaping_source = \"first_replica\")";
+      r_.warnings.push_back(m.str());
+      if (hooks_.warning) hooks_.warning(m.str());
+    }
+    remove_beyond(r_.r_d);
+    mass_prev_ = mass_above_exit();  // removal by reshaping is not discharge
+    r_.reshape_sample = r_.t_f.size() - 1;
+    snapshot("reshaped");
+    finish_phase();
+  }
+
+  void flow_collect() {
+    begin_phase(Phase::flow_collect);
+    r_.n_collect = sim_->particles().n;
+    const double d0 = r_.discharged.back(), t0 = r_.t_f.back();
+    for (;;) {
+      advance(c_.flow_sample_every);
+      sample_flow();
+      r_.end_sample = r_.t_f.size() - 1;
+      if (r_.discharged.back() - d0 >= r_.collection_target_mass) break;
+      if (r_.t_f.back() - t0 > c_.flow_max_time) {
+        std::ostringstream m;
+        m << "replica " << r_.replica << ": the free surface did not drop by protocol.surface_drop = " << c_.surface_drop
+          << " cm within protocol.flow_max_time = " << c_.flow_max_time << " s (discharged "
+          << r_.discharged.back() - d0 << " of " << r_.collection_target_mass << " g); is the orifice jammed?";
+        fail(m.str());
+      }
+    }
+    snapshot("flow_end");
+    finish_phase();
+  }
+
+  void close() {
+    begin_phase(Phase::close);
+    sim_->set_wall_active(HopperGeometry::kGate, true);
+    finish_phase();
+    analyse();
+    phase_ = Phase::done;
+  }
+
+  // --- measurements ------------------------------------------------------------------------------
+  void analyse() {
+    const int per_bin = static_cast<int>(std::lround(c_.flow_bin / (c_.dt * c_.flow_sample_every)));
+    r_.bins = flow_rate_bins(r_.t_f, r_.discharged, per_bin);
+    r_.fit = fit_startup(r_.bins, r_.tau_used);
+    r_.steady = steady_rate(r_.t_f, r_.discharged, r_.reshape_sample, r_.end_sample, 5);
+  }
+
+  void sample_flow() {
+    const double m = mass_above_exit();
+    r_.t_f.push_back(sim_->time() - open_time_);
+    r_.discharged.push_back(r_.discharged.back() + (mass_prev_ - m));
+    mass_prev_ = m;
+  }
+
+  // Summed on the host in index order: independent of the thread count.
+  double mass_above_exit() const {
+    const HostParticles h = to_host(sim_->particles());
+    double m = 0.0;
+    for (int i = 0; i < h.n; ++i)
+      if (h.x(i, 1) > g_.y_exit) m += h.mass(i);
+    return m;
+  }
+
+  void book_mass() {
+    const HostParticles h = to_host(sim_->particles());
+    MassBook& b = r_.mass;
+    b.above_exit = b.below_exit = 0.0;
+    b.n_above_exit = b.n_below_exit = 0;
+    for (int i = 0; i < h.n; ++i) {
+      if (h.x(i, 1) > g_.y_exit) {
+        b.above_exit += h.mass(i);
+        ++b.n_above_exit;
+      } else {
+        b.below_exit += h.mass(i);
+        ++b.n_below_exit;
+      }
+    }
+    b.removed_below = removed_below_mass_;
+    b.n_removed_below = removed_below_n_;
+    b.removed_shaping = removed_shaping_mass_;
+    b.n_removed_shaping = removed_shaping_n_;
+  }
+
+  // --- stepping ----------------------------------------------------------------------------------
+  long steps_for(double seconds) const { return std::lround(seconds / c_.dt); }
+
+  void advance(long steps) {
+    for (long k = 0; k < steps; ++k) {
+      if (hooks_.interrupted && hooks_.interrupted()) throw Interrupted{};
+      sim_->step();
+      ++r_.steps;
+      r_.particle_steps += sim_->particles().n;
+      if (sim_->step_count() % c_.remove_every == 0) remove_fallen();
+      if (hooks_.progress && sim_->step_count() % 1000 == 0) {
+        ProgressInfo info;
+        info.replica = r_.replica;
+        info.phase = phase_;
+        info.sim_time = sim_->time();
+        info.steps_per_second = r_.steps / std::max(timer_.seconds(), 1e-9);
+        info.particles = sim_->particles().n;
+        hooks_.progress(info);
+      }
+    }
+  }
+
+  // Particles below the domain leave (discharged); one anywhere else outside the box has escaped
+  // the hopper, which is a failure (a leak or an unstable step), never silently dropped.
+  void remove_fallen() {
+    auto x = sim_->particles().x;
+    const double y_remove = g_.removal_y();
+    const Box b = box_;
+    int below = 0, escaped = 0;
+    Kokkos::parallel_reduce(
+        "kdem::hopper::count_fallen", Kokkos::RangePolicy<ExecSpace>(0, sim_->particles().n),
+        KOKKOS_LAMBDA(int i, int& n) { n += x(i, 1) < y_remove ? 1 : 0; }, below);
+    Kokkos::parallel_reduce(
+        "kdem::hopper::count_escaped", Kokkos::RangePolicy<ExecSpace>(0, sim_->particles().n),
+        KOKKOS_LAMBDA(int i, int& n) {
+          const bool out = x(i, 0) < b.lo[0] || x(i, 0) > b.hi[0] || x(i, 1) > b.hi[1] || !(x(i, 1) == x(i, 1));
+          n += out ? 1 : 0;
+        },
+        escaped);
+    if (escaped > 0) {
+      std::ostringstream m;
+      m << "replica " << r_.replica << ": " << escaped << " particle(s) left the hopper domain at t = " << sim_->time()
+        << " s in phase " << phase_name(phase_) << " (a leak through a wall or an unstable time step)";
+      fail(m.str());
+    }
+    if (below == 0) return;
+    const HostParticles h = to_host(sim_->particles());
+    IntView keep("keep", h.n);
+    auto keep_h = Kokkos::create_mirror_view(keep);
+    for (int i = 0; i < h.n; ++i) {
+      keep_h(i) = h.x(i, 1) < y_remove ? 0 : 1;
+      if (!keep_h(i)) {
+        removed_below_mass_ += h.mass(i);
+        ++removed_below_n_;
+      }
+    }
+    Kokkos::deep_copy(keep, keep_h);
+    sim_->remove_particles(keep);
+  }
+
+  void remove_beyond(double R) {
+    long n = 0;
+    removed_shaping_mass_ += remove_beyond_radius(*sim_, R, n);
+    removed_shaping_n_ += n;
+  }
+
+  // --- bookkeeping ---------------------------------------------------------------------------------
+  void begin_phase(Phase p) {
+    phase_ = p;
+    PhaseRecord rec;
+    rec.name = phase_name(p);
+    rec.t_start = sim_ ? sim_->time() : 0.0;
+    rec.particles_start = sim_ ? sim_->particles().n : 0;
+    r_.phases.push_back(rec);
+    phase_open_ = true;
+  }
+
+  void finish_phase() {
+    if (!phase_open_) return;
+    PhaseRecord& rec = r_.phases.back();
+    rec.t_end = sim_ ? sim_->time() : 0.0;
+    rec.particles_end = sim_ ? sim_->particles().n : 0;
+    if (sim_) {
+      const HostParticles h = to_host(sim_->particles());
+      for (int i = 0; i < h.n; ++i) rec.mass_end += h.mass(i);
+    }
+    phase_open_ = false;
+  }
+
+  void snapshot(const std::string& label) {
+    if (hooks_.snapshot) hooks_.snapshot(label, to_host(sim_->particles()), sim_->time());
+  }
+
+  [[noreturn]] void fail(const std::string& message) {
+    finish_phase();
+    r_.stopped_in = phase_name(phase_);
+    book_mass();
+    throw ReplicaFailure(message, std::move(r_));
+  }
+
+  const HopperConfig& c_;
+  const HopperGeometry& g_;
+  const ProtocolHooks& hooks_;
+  ReplicaResult r_;
+  std::unique_ptr<Simulation> sim_;
+  Box box_{};
+  Phase phase_ = Phase::fill;
+  bool phase_open_ = false;
+  Kokkos::Timer timer_;
+  double open_time_ = 0.0, mass_prev_ = 0.0, last_ke_ratio_ = 0.0;
+  double removed_below_mass_ = 0.0, removed_shaping_mass_ = 0.0;
+  long removed_below_n_ = 0, removed_shaping_n_ = 0;
+};
+
+}  // namespace
+
+ReplicaResult run_replica(const HopperConfig& c, const HopperGeometry& g, int replica, double m_s, double tau,
+                          const ProtocolHooks& hooks) {
+  ReplicaRunner runner(c, g, replica, m_s, tau, hooks);
+  return runner.run();
+}
+
+}  // namespace kdem

@@ -1,0 +1,368 @@
+#include "kdem/hopper_study.hpp"
+
+#include <Kokkos_Core.hpp>
+#include <Kokkos_Timer.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "kdem/config_reader.hpp"
+#include "kdem/h5_output.hpp"
+#include "kdem/hopper_geometry.hpp"
+#include "kdem/hopper_protocol.hpp"
+#include "kdem/interrupt.hpp"
+#include "kdem/runner.hpp"
+#include "kdem/version.hpp"
+#include "kdem/xdmf.hpp"
+
+namespace kdem {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream s;
+  s << std::setprecision(10) << v;
+  return s.str();
+}
+
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (char ch : text) {
+    if (ch == '"' || ch == '\\') out += '\\', out += ch;
+    else if (ch == '\n') out += "\\n";
+    else out += ch;
+  }
+  return out + "\"";
+}
+
+std::string replica_group(int k) {
+  std::ostringstream s;
+  s << "/replicas/replica_" << std::setw(3) << std::setfill('0') << k;
+  return s.str();
+}
+
+// Writes particle snapshots into the HDF5 file and keeps the XDMF sidecar in step.
+class SnapshotWriter {
+ public:
+  SnapshotWriter(H5Output& h5, std::string xmf_path, std::string h5_name)
+      : h5_(h5), xmf_(std::move(xmf_path)), h5_name_(std::move(h5_name)) {}
+
+  void write(int replica, const std::string& label, const HostParticles& p, double sim_time) {
+    std::ostringstream g;
+    g << "/snapshots/replica_" << std::setw(3) << std::setfill('0') << replica << "/" << std::setw(2)
+      << std::setfill('0') << per_replica_count(replica) << "_" << label;
+    const std::string base = g.str();
+    const size_t n = p.n;
+    std::vector<double> x(3 * n), v(3 * n), w(3 * n), r(n);
+    std::vector<long> id(n), cells(n);
+    for (size_t i = 0; i < n; ++i) {
+      for (int a = 0; a < 3; ++a) {
+        x[3 * i + a] = a == 2 ? box_wrap_z(p.x(i, 2)) : p.x(i, a);
+        v[3 * i + a] = p.v(i, a);
+        w[3 * i + a] = p.omega(i, a);
+      }
+      r[i] = p.radius(i);
+      id[i] = p.id(i);
+      cells[i] = static_cast<long>(i);
+    }
+    h5_.write(base + "/position", x, n, 3);
+    h5_.write(base + "/velocity", v, n, 3);
+    h5_.write(base + "/angular_velocity", w, n, 3);
+    h5_.write(base + "/radius", r, n);
+    h5_.write(base + "/id", id, n);
+    h5_.write(base + "/vertices", cells, n);
+    h5_.set_attribute(base, "time", sim_time);
+    h5_.set_attribute(base, "label", label);
+    XdmfSnapshot s;
+    s.name = base.substr(std::string("/snapshots/").size());
+    s.time = static_cast<double>(snapshots_.size());
+    s.count = static_cast<long>(n);
+    s.position = base + "/position";
+    s.scalars = {{"radius", base + "/radius", false}, {"id", base + "/id", true}};
+    s.vectors = {{"velocity", base + "/velocity", false}, {"angular_velocity", base + "/angular_velocity", false}};
+    s.connectivity = base + "/vertices";
+    snapshots_.push_back(s);
+    h5_.flush();
+    write_xdmf(xmf_, h5_name_, snapshots_);
+  }
+
+  double thickness = 1.0;
+
+ private:
+  double box_wrap_z(double z) const { return z - thickness * std::floor(z / thickness); }
+  int per_replica_count(int replica) {
+    if (replica != current_replica_) current_replica_ = replica, count_ = 0;
+    return count_++;
+  }
+  H5Output& h5_;
+  std::string xmf_, h5_name_;
+  std::vector<XdmfSnapshot> snapshots_;
+  int current_replica_ = -1, count_ = 0;
+};
+
+void write_replica(H5Output& h5, const ReplicaResult& r, const Scales& sc) {
+  const std::string g = replica_group(r.replica);
+  h5.set_attribute(g, "seed", std::to_string(r.seed));
+  h5.set_attribute(g, "complete", r.complete ? 1L : 0L);
+  h5.set_attribute(g, "stopped_in", r.stopped_in);
+  h5.set_attribute(g, "m_s_used_gps", r.m_s_used);
+  h5.set_attribute(g, "tau_used_s", r.tau_used);
+  h5.set_attribute(g, "r_s_cm", r.r_s);
+  h5.set_attribute(g, "r_d_cm", r.r_d);
+  h5.set_attribute(g, "settle_time_s", r.settle_time);
+  h5.set_attribute(g, "n_particles_collect", r.n_collect);
+  h5.set_attribute(g, "surface_radius_before_reshape_cm", r.surface_before_reshape);
+  h5.write(g + "/warnings", r.warnings);
+  h5.set_attribute(g, "collection_target_mass_g", r.collection_target_mass);
+  h5.set_attribute(g, "steps", r.steps);
+  h5.set_attribute(g, "particle_steps", r.particle_steps);
+  h5.set_attribute(g, "wall_seconds", r.wall_seconds);
+  // Phases.
+  std::vector<std::string> names;
+  std::vector<double> t0, t1, mass;
+  std::vector<long> n0, n1;
+  for (const PhaseRecord& p : r.phases) {
+    names.push_back(p.name);
+    t0.push_back(p.t_start);
+    t1.push_back(p.t_end);
+    n0.push_back(p.particles_start);
+    n1.push_back(p.particles_end);
+    mass.push_back(p.mass_end);
+  }
+  h5.write(g + "/phases/name", names);
+  h5.write(g + "/phases/t_start_s", t0, t0.size());
+  h5.write(g + "/phases/t_end_s", t1, t1.size());
+  h5.write(g + "/phases/particles_start", n0, n0.size());
+  h5.write(g + "/phases/particles_end", n1, n1.size());
+  h5.write(g + "/phases/mass_end_g", mass, mass.size());
+  // Mass bookkeeping.
+  const MassBook& b = r.mass;
+  const std::string mb = g + "/mass_book";
+  h5.set_attribute(mb, "inserted_g", b.inserted);
+  h5.set_attribute(mb, "above_exit_g", b.above_exit);
+  h5.set_attribute(mb, "below_exit_g", b.below_exit);
+  h5.set_attribute(mb, "removed_below_g", b.removed_below);
+  h5.set_attribute(mb, "removed_shaping_g", b.removed_shaping);
+  h5.set_attribute(mb, "n_inserted", b.n_inserted);
+  h5.set_attribute(mb, "n_above_exit", b.n_above_exit);
+  h5.set_attribute(mb, "n_below_exit", b.n_below_exit);
+  h5.set_attribute(mb, "n_removed_below", b.n_removed_below);
+  h5.set_attribute(mb, "n_removed_shaping", b.n_removed_shaping);
+  // Mass flow.
+  const std::string mf = g + "/mass_flow";
+  h5.write(mf + "/t_f_s", r.t_f, r.t_f.size());
+  h5.write(mf + "/discharged_g", r.discharged, r.discharged.size());
+  h5.write(mf + "/bin_t0_s", r.bins.t0, r.bins.t0.size());
+  h5.write(mf + "/bin_t1_s", r.bins.t1, r.bins.t1.size());
+  h5.write(mf + "/bin_rate_gps", r.bins.rate, r.bins.rate.size());
+  h5.set_attribute(mf, "reshape_sample", static_cast<long>(r.reshape_sample));
+  h5.set_attribute(mf, "end_sample", static_cast<long>(r.end_sample));
+  h5.set_attribute(mf, "steady_rate_gps", r.steady.rate);
+  h5.set_attribute(mf, "steady_rate_se_gps", r.steady.se);
+  h5.set_attribute(mf, "steady_rate_dimless", r.steady.rate / sc.mass_flow);
+  h5.set_attribute(mf, "steady_rate_se_dimless", r.steady.se / sc.mass_flow);
+  h5.set_attribute(mf, "steady_window_s", r.steady.t_end - r.steady.t_start);
+  h5.set_attribute(mf, "fit_m_s_gps", r.fit.m_s);
+  h5.set_attribute(mf, "fit_m_s_se_gps", r.fit.m_s_se);
+  h5.set_attribute(mf, "fit_tau_s", r.fit.tau);
+  h5.set_attribute(mf, "fit_tau_se_s", r.fit.tau_se);
+  h5.set_attribute(mf, "fit_m_s_dimless", r.fit.m_s / sc.mass_flow);
+  h5.set_attribute(mf, "fit_tau_dimless", r.fit.tau / sc.time);
+  h5.set_attribute(mf, "fit_converged", r.fit.converged ? 1L : 0L);
+  h5.set_attribute(mf, "fit_points", static_cast<long>(r.fit.points));
+  h5.set_attribute(mf, "fit_residual_rms_gps", r.fit.residual_rms);
+}
+
+std::string format_eta(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  std::ostringstream o;
+  if (s >= 3600) o << s / 3600 << "h" << std::setw(2) << std::setfill('0') << (s % 3600) / 60 << "m";
+  else if (s >= 60) o << s / 60 << "m" << std::setw(2) << std::setfill('0') << s % 60 << "s";
+  else o << s << "s";
+  return o.str();
+}
+
+}  // namespace
+
+StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
+  std::error_code ec;
+  fs::create_directories(o.out_dir, ec);
+  {
+    std::ofstream t(fs::path(o.out_dir) / "config.resolved.toml");
+    if (ec || !t)
+      throw ConfigError("config error: --out = '" + o.out_dir + "': the output directory cannot be created or written");
+    t << "# kdem " << kVersion << " (" << kGitHash << "): the configuration as run, defaults included\n"
+      << c.resolved_toml;
+  }
+  const HopperGeometry g(c.orifice_width, c.wall_angle_deg * M_PI / 180.0, c.height, c.below_exit, c.thickness);
+  const Scales sc = dimensionless_scales(c);
+  const std::string h5_path = (fs::path(o.out_dir) / "hopper.h5").string();
+  const std::string xmf_path = (fs::path(o.out_dir) / "hopper.xmf").string();
+  H5Output h5(h5_path);
+  h5.write_text("/config", c.resolved_toml);
+  h5.write_text("/provenance", provenance_json());
+  h5.set_attribute("/", "kdem_version", std::string(kVersion));
+  h5.set_attribute("/", "git_hash", std::string(kGitHash));
+  h5.set_attribute("/", "kokkos_version", static_cast<long>(KOKKOS_VERSION));
+  h5.set_attribute("/", "execution_space", std::string(ExecSpace::name()));
+  h5.set_attribute("/", "threads", static_cast<long>(ExecSpace().concurrency()));
+  h5.set_attribute("/", "replicas_planned", c.replicas);
+  h5.set_attribute("/", "complete", 0L);
+  h5.set_attribute("/geometry", "r0_cm", g.r0);
+  h5.set_attribute("/geometry", "y_exit_cm", g.y_exit);
+  h5.set_attribute("/geometry", "top_width_cm", g.top_width);
+  h5.set_attribute("/geometry", "theta_w_rad", g.theta_w);
+  h5.set_attribute("/geometry", "apex", std::string("origin; y up; z periodic over [0, b]"));
+  h5.flush();
+  SnapshotWriter snaps(h5, xmf_path, "hopper.h5");
+  snaps.thickness = g.thickness;
+
+  InterruptGuard guard;
+  clear_interrupt();
+  Kokkos::Timer wall;
+  StudyResult result;
+  std::vector<ReplicaResult> done;
+  double m_s = c.m_s_dimless * sc.mass_flow, tau = c.tau_dimless * sc.time;
+  double last_print = -1.0;
+  double settle_estimate = std::max(c.settle_min_time, 0.15);
+
+  auto planned_time = [&](double settle) {
+    return settle + c.static_time + c.startup_taus * tau + surface_drop_mass(c, g) / m_s;
+  };
+
+  for (int k = 0; k < c.replicas && !result.interrupted; ++k) {
+    ProtocolHooks hooks;
+    hooks.interrupted = [] { return interrupt_requested(); };
+    hooks.warning = [](const std::string& w) { std::fprintf(stderr, "\nwarning: %s\n", w.c_str()); };
+    if (c.snapshots)
+      hooks.snapshot = [&, k](const std::string& label, const HostParticles& p, double t) { snaps.write(k, label, p, t); };
+    if (o.progress)
+      hooks.progress = [&, k](const ProgressInfo& info) {
+        const double now = wall.seconds();
+        if (now - last_print < 1.0) return;
+        last_print = now;
+        const double per_replica = planned_time(settle_estimate);
+        const double left = std::max(per_replica - info.sim_time, 0.0) + (c.replicas - k - 1) * per_replica;
+        std::fprintf(stderr, "\r[replica %d/%ld] %-14s t = %.4f s  N = %ld  %.0f steps/s  ETA %s   ", k + 1, c.replicas,
+                     phase_name(info.phase), info.sim_time, info.particles, info.steps_per_second,
+                     format_eta(left / c.dt / std::max(info.steps_per_second, 1e-9)).c_str());
+        std::fflush(stderr);
+      };
+    ReplicaResult r;
+    try {
+      r = run_replica(c, g, k, m_s, tau, hooks);
+    } catch (ReplicaFailure& failure) {
+      write_replica(h5, failure.partial, sc);
+      h5.set_attribute("/", "error", std::string(failure.what()));
+      h5.flush();
+      if (o.progress) std::fprintf(stderr, "\n");
+      throw;
+    }
+    write_replica(h5, r, sc);
+    h5.flush();
+    result.interrupted = !r.complete;
+    if (r.complete) {
+      settle_estimate = r.settle_time;
+      if (k == 0 && c.shaping_source == "first_replica" && r.fit.converged && r.fit.m_s > 0 && r.fit.tau > 0) {
+        m_s = r.fit.m_s;
+        tau = r.fit.tau;
+      }
+      ++result.replicas_done;
+    }
+    result.steps += r.steps;
+    done.push_back(std::move(r));
+  }
+  if (o.progress) std::fprintf(stderr, "\n");
+
+  // Statistics over complete replicas.
+  std::vector<double> rates, fit_ms, fit_tau, n_collect;
+  double particle_steps = 0.0;
+  for (const ReplicaResult& r : done) {
+    particle_steps += r.particle_steps;
+    if (!r.complete) continue;
+    rates.push_back(r.steady.rate);
+    if (r.fit.converged) fit_ms.push_back(r.fit.m_s), fit_tau.push_back(r.fit.tau);
+    n_collect.push_back(static_cast<double>(r.n_collect));
+  }
+  MeanSe m = mean_and_se(rates), ms = mean_and_se(fit_ms), ta = mean_and_se(fit_tau), nc = mean_and_se(n_collect);
+  std::string se_method = "standard error over replicas";
+  if (m.n == 1) {  // one replica: its own batch-means error
+    for (const ReplicaResult& r : done)
+      if (r.complete) m.se = r.steady.se, ms.se = r.fit.m_s_se, ta.se = r.fit.tau_se;
+    se_method = "batch means within the single replica";
+  }
+  result.complete = result.replicas_done == c.replicas;
+  result.wall_seconds = wall.seconds();
+  result.particle_steps_per_second = particle_steps / std::max(result.wall_seconds, 1e-9);
+  result.m_dot_dimless = m.mean / sc.mass_flow;
+  result.m_dot_dimless_se = m.se / sc.mass_flow;
+  const double layers = c.thickness / c.diameter;
+
+  std::ostringstream j;
+  j << "{\n";
+  j << "  \"complete\": " << (result.complete ? "true" : "false") << ",\n";
+  j << "  \"interrupted\": " << (result.interrupted ? "true" : "false") << ",\n";
+  j << "  \"replicas\": " << m.n << ",\n";
+  j << "  \"replicas_planned\": " << c.replicas << ",\n";
+  j << "  \"n_particles_collect\": " << json_number(nc.mean) << ",\n";
+  j << "  \"m_dot_dimless\": " << json_number(m.mean / sc.mass_flow) << ",\n";
+  j << "  \"m_dot_dimless_se\": " << json_number(m.se / sc.mass_flow) << ",\n";
+  j << "  \"m_dot_per_thickness_dimless\": " << json_number(m.mean / sc.mass_flow / layers) << ",\n";
+  j << "  \"m_dot_per_thickness_dimless_se\": " << json_number(m.se / sc.mass_flow / layers) << ",\n";
+  j << "  \"m_dot_gps\": " << json_number(m.mean) << ",\n";
+  j << "  \"m_dot_gps_se\": " << json_number(m.se) << ",\n";
+  j << "  \"m_dot_se_method\": \"" << se_method << "\",\n";
+  j << "  \"m_s_fit_dimless\": " << json_number(ms.mean / sc.mass_flow) << ",\n";
+  j << "  \"m_s_fit_dimless_se\": " << json_number(ms.se / sc.mass_flow) << ",\n";
+  j << "  \"tau_fit_dimless\": " << json_number(ta.mean / sc.time) << ",\n";
+  j << "  \"tau_fit_dimless_se\": " << json_number(ta.se / sc.time) << ",\n";
+  j << "  \"m_s_fit_gps\": " << json_number(ms.mean) << ",\n";
+  j << "  \"tau_fit_s\": " << json_number(ta.mean) << ",\n";
+  j << "  \"mass_flow_scale_gps\": " << json_number(sc.mass_flow) << ",\n";
+  j << "  \"time_scale_s\": " << json_number(sc.time) << ",\n";
+  j << "  \"wall_seconds\": " << json_number(result.wall_seconds) << ",\n";
+  j << "  \"steps\": " << result.steps << ",\n";
+  j << "  \"particle_steps_per_second\": " << json_number(result.particle_steps_per_second) << ",\n";
+  j << "  \"warnings\": [";
+  {
+    bool first = true;
+    for (const ReplicaResult& r : done)
+      for (const std::string& w : r.warnings) j << (first ? "" : ", ") << json_string(w), first = false;
+  }
+  j << "],\n";
+  j << "  \"per_replica\": [";
+  for (size_t k = 0; k < done.size(); ++k) {
+    const ReplicaResult& r = done[k];
+    j << (k ? ",\n" : "\n") << "    {\"replica\": " << r.replica << ", \"complete\": " << (r.complete ? "true" : "false")
+      << ", \"m_dot_gps\": " << json_number(r.steady.rate) << ", \"m_dot_gps_se\": " << json_number(r.steady.se)
+      << ", \"m_s_fit_gps\": " << json_number(r.fit.m_s) << ", \"tau_fit_s\": " << json_number(r.fit.tau)
+      << ", \"n_inserted\": " << r.mass.n_inserted << ", \"n_particles_collect\": " << r.n_collect
+      << ", \"settle_time_s\": " << json_number(r.settle_time)
+      << ", \"surface_radius_before_reshape_cm\": " << json_number(r.surface_before_reshape)
+      << ", \"warnings\": " << r.warnings.size() << ", \"wall_seconds\": " << json_number(r.wall_seconds)
+      << "}";
+  }
+  j << "\n  ],\n";
+  j << "  \"provenance\": " << provenance_json() << "\n";
+  j << "}\n";
+  {
+    std::ofstream out(fs::path(o.out_dir) / "summary.json");
+    out << j.str();
+  }
+  h5.write_text("/summary_json", j.str());
+  h5.set_attribute("/", "replicas_done", static_cast<long>(result.replicas_done));
+  h5.set_attribute("/", "interrupted", result.interrupted ? 1L : 0L);
+  h5.set_attribute("/", "complete", result.complete ? 1L : 0L);
+  h5.flush();
+  return result;
+}
+
+}  // namespace kdem

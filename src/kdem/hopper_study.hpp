@@ -1,0 +1,29 @@
+#pragma once
+// `kdem run` on a hopper config: the replicas of the protocol, their mass-flow statistics, and the
+// output folder (hopper.h5 with an XDMF sidecar hopper.xmf, summary.json, config.resolved.toml).
+#include <string>
+
+#include "kdem/hopper_config.hpp"
+
+namespace kdem {
+
+struct StudyOptions {
+  std::string out_dir = "kdem-out";
+  bool progress = true;
+};
+
+struct StudyResult {
+  bool complete = false;     // every replica ran every phase
+  bool interrupted = false;  // stopped by Ctrl-C / SIGTERM
+  int replicas_done = 0;
+  long steps = 0;
+  double wall_seconds = 0;
+  double particle_steps_per_second = 0;
+  double m_dot_dimless = 0, m_dot_dimless_se = 0;
+};
+
+// Throws ConfigError for an unusable output folder, ReplicaFailure (after writing the partial
+// output) when a phase misses its criterion.
+StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& options);
+
+}  // namespace kdem

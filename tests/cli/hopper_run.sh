@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# End-to-end: `kdem run` on a tiny hopper writes hopper.h5 (complete), hopper.xmf and summary.json
+# with the documented keys, bitwise the same with 1 and 2 threads; Ctrl-C (SIGINT) ends a run with exit 130 and an output marked incomplete.
+# Usage: hopper_run.sh KDEM CONFIG WORKDIR
+set -euo pipefail
+kdem=$1 config=$2 work=$3
+rm -rf "$work" && mkdir -p "$work"
+py=/usr/bin/python3; [ -x "$py" ] || py=python3
+
+"$kdem" run "$config" --out "$work/full" --quiet --threads 2
+"$kdem" run "$config" --out "$work/one_thread" --quiet --threads 1
+for f in hopper.h5 hopper.xmf summary.json config.resolved.toml; do
+  [ -s "$work/full/$f" ] || { echo "missing $work/full/$f"; exit 1; }
+done
+"$py" - "$work/full" <<'PY'
+import json, sys, os
+d = sys.argv[1]
+s = json.load(open(os.path.join(d, "summary.json")))
+keys = ["n_particles_collect", "replicas", "m_dot_dimless", "m_dot_dimless_se", "m_dot_per_thickness_dimless",
+        "m_s_fit_dimless", "tau_fit_dimless", "wall_seconds", "particle_steps_per_second"]
+missing = [k for k in keys if k not in s]
+assert not missing, f"summary.json lacks {missing}"
+assert s["complete"] is True and s["replicas"] == 2, s
+assert s["m_dot_dimless"] > 0 and s["m_dot_dimless_se"] > 0, s
+assert abs(s["m_dot_per_thickness_dimless"] - s["m_dot_dimless"] / 3.0) < 1e-6 * s["m_dot_dimless"], s
+try:
+    import h5py
+except ImportError:
+    print("h5py not available: HDF5 content not checked"); sys.exit(0)
+with h5py.File(os.path.join(d, "hopper.h5"), "r") as f:
+    assert f.attrs["complete"] == 1
+    assert "git_hash" in f.attrs and "kokkos_version" in f.attrs and "threads" in f.attrs
+    assert b"[hopper]" in f["config"][()] or "[hopper]" in str(f["config"][()])
+    for k in range(2):
+        g = f[f"replicas/replica_{k:03d}"]
+        assert g.attrs["complete"] == 1
+        mf = g["mass_flow"]
+        assert len(mf["t_f_s"]) == len(mf["discharged_g"]) > 10
+        names = [n.decode() if isinstance(n, bytes) else n for n in g["phases/name"][()]]
+        assert names == ["fill", "settle", "shape", "static_collect", "startup", "reshape", "flow_collect", "close"], names
+    snaps = f["snapshots/replica_000"]
+    assert len(snaps) == 6, list(snaps)
+    for name, s in snaps.items():
+        assert s["position"].shape[1] == 3 and s["position"].shape[0] == s["radius"].shape[0]
+# Bitwise the same discharge series and final particle states with 1 and 2 threads.
+import numpy as np
+with h5py.File(os.path.join(d, "hopper.h5"), "r") as a, h5py.File(os.path.join(d, "..", "one_thread", "hopper.h5"), "r") as b:
+    for k in range(2):
+        p = f"replicas/replica_{k:03d}/mass_flow/discharged_g"
+        assert np.array_equal(a[p][()], b[p][()]), f"{p} differs between 1 and 2 threads"
+        last = sorted(a[f"snapshots/replica_{k:03d}"])[-1]
+        q = f"snapshots/replica_{k:03d}/{last}/position"
+        assert np.array_equal(a[q][()], b[q][()]), f"{q} differs between 1 and 2 threads"
+xmf = open(os.path.join(d, "hopper.xmf")).read()
+assert xmf.count("Polyvertex") == 12 and "hopper.h5:/snapshots/replica_001/" in xmf
+print("hopper output ok")
+PY
+
+# Interrupted: SIGINT a second in; the run must end by itself with 130 and a valid, incomplete output.
+set +e
+timeout --preserve-status -s INT -k 60 1.5 "$kdem" run "$config" --out "$work/interrupted" --quiet
+rc=$?
+set -e
+[ "$rc" -eq 130 ] || { echo "interrupted run exited $rc, expected 130"; exit 1; }
+"$py" - "$work/interrupted" <<'PY'
+import json, sys, os
+d = sys.argv[1]
+s = json.load(open(os.path.join(d, "summary.json")))
+assert s["complete"] is False and s["interrupted"] is True, s
+try:
+    import h5py
+except ImportError:
+    sys.exit(0)
+with h5py.File(os.path.join(d, "hopper.h5"), "r") as f:
+    assert f.attrs["complete"] == 0 and f.attrs["interrupted"] == 1
+    assert f["replicas/replica_000"].attrs["complete"] == 0
+print("interrupted output ok")
+PY
