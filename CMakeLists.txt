@@ -60,12 +60,16 @@ add_library(kdem_core
   src/kdem/simulation.cpp
   src/kdem/runner.cpp
   src/kdem/flow_fit.cpp
+  src/kdem/field_fits.cpp
+  src/kdem/hopper_theory.cpp
   src/kdem/hopper_config.cpp
   src/kdem/hopper_geometry.cpp
   src/kdem/hopper_fill.cpp
   src/kdem/hopper_protocol.cpp
   src/kdem/hopper_study.cpp
-  src/kdem/interrupt.cpp)
+  src/kdem/interrupt.cpp
+  src/kdem/polar_fields.cpp
+  src/kdem/hopper_fields.cpp)
 target_include_directories(kdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${TOMLPP_INCLUDE_DIR})
 target_link_libraries(kdem_core PUBLIC kdem_kernels)
 target_link_libraries(kdem_core PRIVATE Eigen3::Eigen)

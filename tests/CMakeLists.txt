@@ -4,6 +4,9 @@ add_executable(kdem_tests
   test_main.cpp
   test_h5_output.cpp
   test_hopper.cpp
+  test_hopper_fields.cpp
+  test_hopper_theory.cpp
+  test_field_fits.cpp
   test_neighbor_list.cpp
   test_collisions.cpp
   test_incline.cpp

@@ -194,7 +194,8 @@ TEST_CASE("hopper replica: closed gate holds, bookkeeping is exact, flow starts 
     if (label == "settled" || label == "shaped" || label == "static_end")
       for (int i = 0; i < p.n; ++i) gate_held = gate_held && p.x(i, 1) > g.y_exit;
   };
-  const ReplicaResult r = run_replica(c, g, 0, c.m_s_dimless * sc.mass_flow, c.tau_dimless * sc.time, hooks);
+  const PolarGrid grid = PolarGrid::for_hopper(g, c.field_dr, c.field_dtheta_deg * M_PI / 180.0);
+  const ReplicaResult r = run_replica(c, g, grid, 0, c.m_s_dimless * sc.mass_flow, c.tau_dimless * sc.time, hooks);
   REQUIRE(r.complete);
   CHECK(gate_held);
   CHECK(labels == std::vector<std::string>{"filled", "settled", "shaped", "static_end", "reshaped", "flow_end"});

@@ -111,6 +111,14 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
     t.finish();
   }
   {
+    TableReader t = root.table("fields");
+    c.fields = t.boolean("enabled", true);
+    c.field_dr = t.number("dr", {0.0, c.height, true, false}, 2.0 * c.diameter);
+    c.field_dtheta_deg = t.number("dtheta", {0.0, 2.0 * c.wall_angle_deg, true, false}, 1.0);
+    c.field_sample_every = t.integer("sample_every", Range::closed(1, 1e9), 1000);
+    t.finish();
+  }
+  {
     TableReader t = root.table("output");
     c.snapshots = t.boolean("snapshots", true);
     t.finish();

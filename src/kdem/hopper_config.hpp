@@ -44,6 +44,11 @@ struct HopperConfig {
   long flow_sample_every = 500;
   double flow_bin = 0.002;
   long remove_every = 100;
+  // [fields]: coarse-graining on the (r, theta) grid during the two collection windows
+  bool fields = true;
+  double field_dr = 0.2;             // [cm]
+  double field_dtheta_deg = 1.0;
+  long field_sample_every = 1000;    // steps
   // [output]
   bool snapshots = true;
 

@@ -73,9 +73,9 @@ struct Interrupted {};
 
 class ReplicaRunner {
  public:
-  ReplicaRunner(const HopperConfig& c, const HopperGeometry& g, int replica, double m_s, double tau,
-                const ProtocolHooks& hooks)
-      : c_(c), g_(g), hooks_(hooks) {
+  ReplicaRunner(const HopperConfig& c, const HopperGeometry& g, const PolarGrid& grid, int replica, double m_s,
+                double tau, const ProtocolHooks& hooks)
+      : c_(c), g_(g), grid_(grid), hooks_(hooks) {
     r_.replica = replica;
     r_.seed = replica_seed(c.seed, replica);
     r_.m_s_used = m_s;
@@ -180,7 +180,9 @@ class ReplicaRunner {
 
   void static_collect() {
     begin_phase(Phase::static_collect);
+    start_fields();
     advance(steps_for(c_.static_time));
+    stop_fields(r_.static_fields);
     snapshot("static_end");
     finish_phase();
   }
@@ -226,6 +228,7 @@ class ReplicaRunner {
   void flow_collect() {
     begin_phase(Phase::flow_collect);
     r_.n_collect = sim_->particles().n;
+    start_fields();
     const double d0 = r_.discharged.back(), t0 = r_.t_f.back();
     for (;;) {
       advance(c_.flow_sample_every);
@@ -240,6 +243,7 @@ class ReplicaRunner {
         fail(m.str());
       }
     }
+    stop_fields(r_.flowing_fields);
     snapshot("flow_end");
     finish_phase();
   }
@@ -296,6 +300,20 @@ class ReplicaRunner {
     b.n_removed_shaping = removed_shaping_n_;
   }
 
+  // --- fields --------------------------------------------------------------------------------------
+  // Sampling every field_sample_every steps of a collection window; other steps pay nothing.
+  void start_fields() {
+    if (!c_.fields) return;
+    fields_ = std::make_unique<FieldAccumulator>(grid_);
+    fields_start_step_ = sim_->step_count();
+  }
+  void stop_fields(FieldSums& out) {
+    if (!fields_) return;
+    out = fields_->sums();
+    out.duration = (sim_->step_count() - fields_start_step_) * c_.dt;
+    fields_.reset();
+  }
+
   // --- stepping ----------------------------------------------------------------------------------
   long steps_for(double seconds) const { return std::lround(seconds / c_.dt); }
 
@@ -306,6 +324,7 @@ class ReplicaRunner {
       ++r_.steps;
       r_.particle_steps += sim_->particles().n;
       if (sim_->step_count() % c_.remove_every == 0) remove_fallen();
+      if (fields_ && (sim_->step_count() - fields_start_step_) % c_.field_sample_every == 0) fields_->sample(*sim_);
       if (hooks_.progress && sim_->step_count() % 1000 == 0) {
         ProgressInfo info;
         info.replica = r_.replica;
@@ -398,7 +417,10 @@ class ReplicaRunner {
 
   const HopperConfig& c_;
   const HopperGeometry& g_;
+  const PolarGrid& grid_;
   const ProtocolHooks& hooks_;
+  std::unique_ptr<FieldAccumulator> fields_;
+  long fields_start_step_ = 0;
   ReplicaResult r_;
   std::unique_ptr<Simulation> sim_;
   Box box_{};
@@ -412,9 +434,9 @@ class ReplicaRunner {
 
 }  // namespace
 
-ReplicaResult run_replica(const HopperConfig& c, const HopperGeometry& g, int replica, double m_s, double tau,
-                          const ProtocolHooks& hooks) {
-  ReplicaRunner runner(c, g, replica, m_s, tau, hooks);
+ReplicaResult run_replica(const HopperConfig& c, const HopperGeometry& g, const PolarGrid& grid, int replica,
+                          double m_s, double tau, const ProtocolHooks& hooks) {
+  ReplicaRunner runner(c, g, grid, replica, m_s, tau, hooks);
   return runner.run();
 }
 

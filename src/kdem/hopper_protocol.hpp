@@ -17,6 +17,7 @@
 #include "kdem/hopper_config.hpp"
 #include "kdem/hopper_geometry.hpp"
 #include "kdem/particles.hpp"
+#include "kdem/polar_fields.hpp"
 
 namespace kdem {
 
@@ -55,6 +56,7 @@ struct ReplicaResult {
   std::vector<double> t_f, discharged;
   size_t reshape_sample = 0, end_sample = 0;  // sample indices bounding the flow collection
   double collection_target_mass = 0;          // discharge that drops the surface by surface_drop [g]
+  FieldSums static_fields, flowing_fields;  // the two collection windows (empty if [fields] is off)
   FlowBins bins;
   StartupFit fit;
   SteadyRate steady;
@@ -80,8 +82,9 @@ struct ProtocolHooks {
 
 // m_s [g/s] and tau [s] set the shaping radius r_s. Throws std::runtime_error when a phase misses
 // its criterion within its time limit (the result so far is in `partial`).
-ReplicaResult run_replica(const HopperConfig& c, const HopperGeometry& g, int replica, double m_s, double tau,
-                          const ProtocolHooks& hooks);
+// `grid` is the field grid (unused when [fields].enabled is false).
+ReplicaResult run_replica(const HopperConfig& c, const HopperGeometry& g, const PolarGrid& grid, int replica,
+                          double m_s, double tau, const ProtocolHooks& hooks);
 
 // r_s = sqrt(r_d^2 + 5 tau m_s / (theta_w b rho_p phi)) (§4 step 2).
 double shaping_radius(const HopperConfig& c, const HopperGeometry& g, double m_s, double tau);

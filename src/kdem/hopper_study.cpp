@@ -107,8 +107,35 @@ class SnapshotWriter {
   int current_replica_ = -1, count_ = 0;
 };
 
-void write_replica(H5Output& h5, const ReplicaResult& r, const Scales& sc) {
+void write_fields(H5Output& h5, const std::string& group, const FieldSums& f, int bins) {
+  if (f.samples == 0) return;
+  h5.write(group + "/sums", f.sums, bins, kFieldQuantities);
+  h5.set_attribute(group, "samples", f.samples);
+  h5.set_attribute(group, "duration_s", f.duration);
+}
+
+void write_grid(H5Output& h5, const PolarGrid& grid) {
+  const std::string g = "/fields_grid";
+  h5.set_attribute(g, "dr_cm", grid.spec.dr);
+  h5.set_attribute(g, "dtheta_rad", grid.spec.dtheta);
+  h5.set_attribute(g, "theta_min_rad", grid.spec.theta_min);
+  h5.set_attribute(g, "theta_max_rad", grid.theta_max);
+  h5.set_attribute(g, "nr", static_cast<long>(grid.spec.nr));
+  h5.set_attribute(g, "ntheta", static_cast<long>(grid.spec.ntheta));
+  h5.set_attribute(g, "y_min_cm", grid.spec.y_min);
+  h5.set_attribute(g, "thickness_cm", grid.thickness);
+  h5.set_attribute(g, "layout", std::string("sums[bin][quantity], bin = ir * ntheta + jtheta; r in [ir dr, (ir+1) dr), "
+                                            "theta in [theta_min + j dtheta, ...) from the centreline towards +x"));
+  h5.write(g + "/bin_volume_cm3", grid.volume, grid.spec.nr, grid.spec.ntheta);
+  h5.write(g + "/quantities", std::vector<std::string>{"volume", "mass", "m_v_r", "m_v_theta", "m_v_r_v_r",
+                                                       "m_v_theta_v_theta", "m_v_r_v_theta", "W_rr", "W_thetatheta",
+                                                       "W_rtheta", "W_zz", "F_r", "F_theta", "count"});
+}
+
+void write_replica(H5Output& h5, const ReplicaResult& r, const Scales& sc, int bins) {
   const std::string g = replica_group(r.replica);
+  write_fields(h5, g + "/fields/static", r.static_fields, bins);
+  write_fields(h5, g + "/fields/flowing", r.flowing_fields, bins);
   h5.set_attribute(g, "seed", std::to_string(r.seed));
   h5.set_attribute(g, "complete", r.complete ? 1L : 0L);
   h5.set_attribute(g, "stopped_in", r.stopped_in);
@@ -222,6 +249,8 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
   h5.set_attribute("/geometry", "theta_w_rad", g.theta_w);
   h5.set_attribute("/geometry", "apex", std::string("origin; y up; z periodic over [0, b]"));
   h5.flush();
+  const PolarGrid grid = PolarGrid::for_hopper(g, c.field_dr, c.field_dtheta_deg * M_PI / 180.0);
+  if (c.fields) write_grid(h5, grid);
   SnapshotWriter snaps(h5, xmf_path, "hopper.h5");
   snaps.thickness = g.thickness;
 
@@ -258,15 +287,15 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
       };
     ReplicaResult r;
     try {
-      r = run_replica(c, g, k, m_s, tau, hooks);
+      r = run_replica(c, g, grid, k, m_s, tau, hooks);
     } catch (ReplicaFailure& failure) {
-      write_replica(h5, failure.partial, sc);
+      write_replica(h5, failure.partial, sc, grid.bins());
       h5.set_attribute("/", "error", std::string(failure.what()));
       h5.flush();
       if (o.progress) std::fprintf(stderr, "\n");
       throw;
     }
-    write_replica(h5, r, sc);
+    write_replica(h5, r, sc, grid.bins());
     h5.flush();
     result.interrupted = !r.complete;
     if (r.complete) {

@@ -9,6 +9,7 @@
 #include "kdem/box.hpp"
 #include "kdem/cell_list.hpp"
 #include "kdem/contact_hooke_history.hpp"
+#include "kdem/contact_virial.hpp"
 #include "kdem/neighbor_list.hpp"
 #include "kdem/pair_forces_colored.hpp"
 #include "kdem/particles.hpp"
@@ -53,6 +54,10 @@ class Simulation {
   void permute(const IntView& order);
   // Re-evaluates forces at the current state without advancing history (for tests and diagnostics).
   void evaluate_forces();
+
+  // Per-particle contact virial (kernels/kdem/contact_virial.hpp) at the current state, walls
+  // included; reads the shear history without changing it. For field sampling steps only.
+  void contact_virial(const VirialView& W);
 
   void set_wall_active(int wall, bool active);
   // Removes every particle i with keep(i) == 0 (moving all per-particle state, history included).

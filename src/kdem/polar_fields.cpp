@@ -1,0 +1,76 @@
+#include "kdem/polar_fields.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "kdem/simulation.hpp"
+
+namespace kdem {
+
+PolarGrid PolarGrid::for_hopper(const HopperGeometry& g, double dr, double dtheta) {
+  if (!(dr > 0.0) || !(dtheta > 0.0)) throw std::invalid_argument("polar grid: dr and dtheta must be > 0");
+  PolarGrid grid;
+  grid.thickness = g.thickness;
+  grid.theta_max = g.theta_w;
+  PolarGridSpec& s = grid.spec;
+  s.dr = dr;
+  s.dtheta = dtheta;
+  s.theta_min = -g.theta_w;
+  s.nr = static_cast<int>(std::ceil(g.r_top / dr - 1e-9));
+  s.ntheta = static_cast<int>(std::ceil(2.0 * g.theta_w / dtheta - 1e-9));
+  s.y_min = g.y_exit;
+  // Bin area inside the hopper: per sub-angle, the radial span above the exit plane
+  // (r cos theta > y_exit) within the bin; midpoint rule over 256 sub-angles per bin.
+  grid.volume.assign(grid.bins(), 0.0);
+  const int sub = 256;
+  for (int jt = 0; jt < s.ntheta; ++jt) {
+    const double t0 = s.theta_min + jt * dtheta, t1 = std::min(t0 + dtheta, g.theta_w);
+    const double h = (t1 - t0) / sub;
+    for (int ir = 0; ir < s.nr; ++ir) {
+      const double r_lo = ir * dr, r_hi = (ir + 1) * dr;
+      double area = 0.0;
+      for (int k = 0; k < sub; ++k) {
+        const double th = t0 + (k + 0.5) * h;
+        const double r_start = std::max(r_lo, g.y_exit / std::cos(th));
+        if (r_hi > r_start) area += 0.5 * (r_hi * r_hi - r_start * r_start) * h;
+      }
+      grid.volume[ir * s.ntheta + jt] = area * g.thickness;
+    }
+  }
+  return grid;
+}
+
+double PolarGrid::theta_center(int jt) const {
+  const double t0 = spec.theta_min + jt * spec.dtheta;
+  return 0.5 * (t0 + std::min(t0 + spec.dtheta, theta_max));
+}
+
+FieldAccumulator::FieldAccumulator(const PolarGrid& grid) : grid_(grid) {
+  sums_.sums.assign(static_cast<size_t>(grid.bins()) * kFieldQuantities, 0.0);
+}
+
+void FieldAccumulator::sample(Simulation& sim) {
+  const int n = sim.particles().n;
+  if (static_cast<int>(W_.extent(0)) != n) W_ = VirialView("field_virial", n);
+  sim.contact_virial(W_);
+  sample(sim.particles(), W_);
+}
+
+void FieldAccumulator::sample(const Particles& p, const VirialView& W) {
+  if (static_cast<int>(bin_.extent(0)) != p.n) {
+    bin_ = IntView("field_bin", p.n);
+    rows_ = FieldRowView("field_rows", p.n);
+  }
+  polar_contributions(p, W, grid_.spec, bin_, rows_);
+  auto bin_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), bin_);
+  auto rows_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), rows_);
+  for (int i = 0; i < p.n; ++i) {
+    const int b = bin_h(i);
+    if (b < 0) continue;
+    double* dst = &sums_.sums[static_cast<size_t>(b) * kFieldQuantities];
+    for (int q = 0; q < kFieldQuantities; ++q) dst[q] += rows_h(i, q);
+  }
+  ++sums_.samples;
+}
+
+}  // namespace kdem
