@@ -69,10 +69,12 @@ add_library(kdem_core
   src/kdem/hopper_study.cpp
   src/kdem/interrupt.cpp
   src/kdem/polar_fields.cpp
-  src/kdem/hopper_fields.cpp)
+  src/kdem/hopper_fields.cpp
+  src/kdem/hopper_analysis.cpp)
 target_include_directories(kdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${TOMLPP_INCLUDE_DIR})
 target_link_libraries(kdem_core PUBLIC kdem_kernels)
 target_link_libraries(kdem_core PRIVATE Eigen3::Eigen)
+target_compile_definitions(kdem_core PRIVATE KDEM_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
 target_link_libraries(kdem_core PRIVATE HDF5::HDF5)  # hdf5.h stays out of kdem headers
 target_compile_options(kdem_core PRIVATE -Wall -Wextra)
 # sqrt without errno handling: same results, no branch to libm in the contact loop.

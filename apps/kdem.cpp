@@ -4,8 +4,10 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "kdem/config_reader.hpp"
+#include "kdem/hopper_analysis.hpp"
 #include "kdem/hopper_config.hpp"
 #include "kdem/hopper_study.hpp"
 #include "kdem/kokkos_session.hpp"
@@ -27,11 +29,43 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads, "Threads for the OpenMP backend (default: all)")->check(CLI::Range(1, 4096));
   run->add_flag("--quiet", quiet, "No progress line");
 
+  std::string analyze_path, report_dir;
+  bool no_report = false;
+  CLI::App* analyze = app.add_subcommand("analyze", "Fields, fits and theory of a hopper run; writes them into "
+                                                    "RUN.h5 and summary.json and makes a report");
+  analyze->add_option("run", analyze_path, "The run's hopper.h5")->required();
+  analyze->add_option("--report", report_dir, "Report folder (default: report/ beside RUN.h5)");
+  analyze->add_flag("--no-report", no_report, "Skip the figures and report.md");
+  std::vector<double> bulk;
+  analyze->add_option("--bulk", bulk, "Bulk fit range LO HI of r - r0 in d_p (default: the config's [analysis])")
+      ->expected(2);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
+  }
+
+  if (*analyze) {
+    kdem::KokkosSession kokkos(1);
+    try {
+      kdem::AnalyzeOptions o;
+      o.report_dir = report_dir;
+      o.report = !no_report;
+      if (bulk.size() == 2) o.bulk_lo = bulk[0], o.bulk_hi = bulk[1];
+      const kdem::AnalyzeResult r = kdem::analyze_run(analyze_path, o);
+      std::printf("kdem analyze: %d replicas; fields, fits and theory written into %s and summary.json%s%s\n",
+                  r.replicas, analyze_path.c_str(), r.report_path.empty() ? "" : "; report: ",
+                  r.report_path.c_str());
+      return 0;
+    } catch (const kdem::ConfigError& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "kdem analyze failed: %s\n", e.what());
+      return 1;
+    }
   }
 
   // Validate the config before starting Kokkos, so bad input never pays for (or crashes in) set-up.

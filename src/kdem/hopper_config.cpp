@@ -1,5 +1,6 @@
 #include "kdem/hopper_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -116,6 +117,13 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
     c.field_dr = t.number("dr", {0.0, c.height, true, false}, 2.0 * c.diameter);
     c.field_dtheta_deg = t.number("dtheta", {0.0, 2.0 * c.wall_angle_deg, true, false}, 1.0);
     c.field_sample_every = t.integer("sample_every", Range::closed(1, 1e9), 1000);
+    t.finish();
+  }
+  {
+    TableReader t = root.table("analysis");
+    c.bulk_lo = t.number("bulk_lo", Range::non_negative(), 20.0);
+    c.bulk_hi = t.number("bulk_hi", {c.bulk_lo, 1e9, true, false}, std::max(80.0, c.bulk_lo + 1.0));
+    c.wall_exclusion = t.number("wall_exclusion", Range::non_negative(), 2.0);
     t.finish();
   }
   {

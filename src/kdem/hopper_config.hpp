@@ -49,6 +49,9 @@ struct HopperConfig {
   double field_dr = 0.2;             // [cm]
   double field_dtheta_deg = 1.0;
   long field_sample_every = 1000;    // steps
+  // [analysis]: fit ranges of `kdem analyze`, dimensionless (in d_p)
+  double bulk_lo = 20, bulk_hi = 80;  // r - r0 range of the bulk (§6)
+  double wall_exclusion = 2;          // velocity fit: bins closer to a wall are left out
   // [output]
   bool snapshots = true;
 

@@ -56,6 +56,35 @@ assert xmf.count("Polyvertex") == 12 and "hopper.h5:/snapshots/replica_001/" in 
 print("hopper output ok")
 PY
 
+# kdem analyze: fields, fits and theory into the file and summary.json, and the report.
+"$kdem" analyze "$work/full/hopper.h5"
+"$py" - "$work/full" <<'PY'
+import json, sys, os
+d = sys.argv[1]
+s = json.load(open(os.path.join(d, "summary.json")))
+for k in ["a", "F", "mu_e", "K", "alpha", "mu_e_static", "K_static", "alpha_static"]:
+    assert k in s and k + "_se" in s, f"summary.json lacks {k}"
+for k in ["a", "K", "mu_e"]:
+    assert s[k] is not None, f"{k} was not fitted: {s[k]}"
+assert s["m_dot_dimless"] > 0 and s["complete"] is True
+for f in ["report.md", "centreline.png", "angular.png", "stress_ratios.png", "friction_inertial.png",
+          "mass_flow.png", "velocity_fit.png"]:
+    assert os.path.getsize(os.path.join(d, "report", f)) > 0, f
+try:
+    import h5py
+    with h5py.File(os.path.join(d, "hopper.h5"), "r") as h:
+        assert h["analysis"].attrs["complete"] == 1
+        assert h["analysis/flowing/phi"].shape == (len(h["analysis/r"]), len(h["analysis/theta_r"]))
+except ImportError:
+    pass
+print("analysis ok")
+PY
+# Bad input to analyze is exit 2 with a message naming the file.
+set +e
+"$kdem" analyze "$work/does-not-exist.h5" 2>"$work/analyze_err.txt"; rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q "does-not-exist.h5" "$work/analyze_err.txt" || { echo "analyze on a missing file: rc $rc"; exit 1; }
+
 # Interrupted: SIGINT a second in; the run must end by itself with 130 and a valid, incomplete output.
 set +e
 timeout --preserve-status -s INT -k 60 1.5 "$kdem" run "$config" --out "$work/interrupted" --quiet
