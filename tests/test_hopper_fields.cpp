@@ -198,8 +198,9 @@ TEST_CASE("contact virial: total matches a brute-force sum, binned stress x volu
   FieldAccumulator acc(g);
   acc.sample(sim);
   double trace = 0, zz = 0, count = 0;
+  const FieldSums& sums = acc.sums();
   for (int b = 0; b < g.bins(); ++b) {
-    const double* q = &acc.sums().sums[static_cast<size_t>(b) * kFieldQuantities];
+    const double* q = &sums.sums[static_cast<size_t>(b) * kFieldQuantities];
     trace += q[kQVirRR] + q[kQVirTT];
     zz += q[kQVirZZ];
     count += q[kQCount];
@@ -207,6 +208,20 @@ TEST_CASE("contact virial: total matches a brute-force sum, binned stress x volu
   CHECK(count == h.n);
   CHECK(trace == Approx(total[0] + total[3]).epsilon(1e-12));
   CHECK(zz == Approx(total[4]).epsilon(1e-12));
+  // The device bin sums are the host's sums in particle-index order, bit for bit (whatever the
+  // thread count): the per-particle rows recomputed and summed serially here.
+  IntView bin("bin", h.n);
+  FieldRowView rows("rows", h.n);
+  VirialView W2("W2", h.n);
+  sim.contact_virial(W2);
+  polar_contributions(sim.particles(), W2, g.spec, bin, rows);
+  auto bin_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), bin);
+  auto rows_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), rows);
+  std::vector<double> serial(static_cast<size_t>(g.bins()) * kFieldQuantities, 0.0);
+  for (int i = 0; i < h.n; ++i)
+    if (bin_h(i) >= 0)
+      for (int q = 0; q < kFieldQuantities; ++q) serial[static_cast<size_t>(bin_h(i)) * kFieldQuantities + q] += rows_h(i, q);
+  CHECK(serial == sums.sums);
 }
 
 TEST_CASE("static column: the vertical virial is its weight's moment about the floor", "[fields]") {

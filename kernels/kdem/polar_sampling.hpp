@@ -3,8 +3,9 @@
 // hopper apex (../shared/docs/hopper-study.md §5), computed on the device on sampling steps only.
 // theta is measured from the vertical centreline towards +x; e_r = (sin theta, cos theta) and
 // e_theta = (cos theta, -sin theta) in the x-y plane. Each particle counts in the bin of its centre.
-// The host then sums the rows bin by bin in index order, which keeps the fields bitwise independent
-// of the thread count (a device scatter would need floating-point atomics in arbitrary order).
+// accumulate_bins then sums the rows per bin on the device in particle-index order, which keeps the
+// fields bitwise independent of the thread count (a scatter would need floating-point atomics, whose
+// order is arbitrary).
 #include "kdem/contact_virial.hpp"
 #include "kdem/particles.hpp"
 
@@ -87,6 +88,71 @@ inline void polar_contributions(const Particles& p, const VirialView& W, const P
         rows(i, kQForceR) = f(i, 0) * s + f(i, 1) * c;
         rows(i, kQForceT) = f(i, 0) * c - f(i, 1) * s;
         rows(i, kQCount) = 1.0;
+      });
+}
+
+}  // namespace kdem
+
+namespace kdem {
+
+using BinSumView = Kokkos::View<double* [kFieldQuantities], MemSpace>;
+
+// Scratch for sorting particles by bin (reused between samples).
+struct BinSortScratch {
+  IntView start, cursor, sorted;
+};
+
+// Adds one sample's rows into acc (bins x quantities) on the device without floating-point
+// atomics: particles are grouped by bin with a counting sort (integer atomics only), each bin's
+// members are put in index order, and each bin sums its own members in that order. The result is
+// therefore bitwise independent of the thread count and of the backend's scheduling.
+inline void accumulate_bins(const IntView& bin, const FieldRowView& rows, int nbins, BinSortScratch& s,
+                            const BinSumView& acc) {
+  const int n = static_cast<int>(bin.extent(0));
+  if (static_cast<int>(s.start.extent(0)) != nbins + 1) {
+    s.start = IntView("bin_start", nbins + 1);
+    s.cursor = IntView("bin_cursor", nbins);
+  }
+  if (static_cast<int>(s.sorted.extent(0)) < n) s.sorted = IntView("bin_sorted", n);
+  Kokkos::deep_copy(s.cursor, 0);
+  auto start = s.start;
+  auto cursor = s.cursor;
+  auto sorted = s.sorted;
+  Kokkos::parallel_for(
+      "kdem::fields::count", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
+        if (bin(i) >= 0) Kokkos::atomic_add(&cursor(bin(i)), 1);
+      });
+  Kokkos::parallel_scan(
+      "kdem::fields::scan", Kokkos::RangePolicy<ExecSpace>(0, nbins + 1),
+      KOKKOS_LAMBDA(int b, int& running, bool final) {
+        const int c = b < nbins ? cursor(b) : 0;
+        if (final) start(b) = running;
+        running += c;
+      });
+  Kokkos::deep_copy(s.cursor, 0);
+  Kokkos::parallel_for(
+      "kdem::fields::fill", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
+        const int b = bin(i);
+        if (b < 0) return;
+        sorted(start(b) + Kokkos::atomic_fetch_add(&cursor(b), 1)) = i;
+      });
+  Kokkos::parallel_for(
+      "kdem::fields::sum", Kokkos::RangePolicy<ExecSpace>(0, nbins), KOKKOS_LAMBDA(int b) {
+        const int first = start(b), last = start(b + 1);
+        for (int a = first + 1; a < last; ++a) {  // insertion sort: bins hold tens of particles
+          const int key = sorted(a);
+          int k = a - 1;
+          while (k >= first && sorted(k) > key) {
+            sorted(k + 1) = sorted(k);
+            --k;
+          }
+          sorted(k + 1) = key;
+        }
+        for (int q = 0; q < kFieldQuantities; ++q) {
+          double sum = 0.0;
+          for (int a = first; a < last; ++a) sum += rows(sorted(a), q);
+          acc(b, q) += sum;
+        }
       });
 }
 

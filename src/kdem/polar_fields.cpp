@@ -45,8 +45,15 @@ double PolarGrid::theta_center(int jt) const {
   return 0.5 * (t0 + std::min(t0 + spec.dtheta, theta_max));
 }
 
-FieldAccumulator::FieldAccumulator(const PolarGrid& grid) : grid_(grid) {
-  sums_.sums.assign(static_cast<size_t>(grid.bins()) * kFieldQuantities, 0.0);
+FieldAccumulator::FieldAccumulator(const PolarGrid& grid) : grid_(grid), acc_("field_sums", grid.bins()) {}
+
+const FieldSums& FieldAccumulator::sums() {
+  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), acc_);
+  sums_.sums.assign(static_cast<size_t>(grid_.bins()) * kFieldQuantities, 0.0);
+  for (int b = 0; b < grid_.bins(); ++b)
+    for (int q = 0; q < kFieldQuantities; ++q) sums_.sums[static_cast<size_t>(b) * kFieldQuantities + q] = h(b, q);
+  sums_.samples = samples_;
+  return sums_;
 }
 
 void FieldAccumulator::sample(Simulation& sim) {
@@ -62,15 +69,8 @@ void FieldAccumulator::sample(const Particles& p, const VirialView& W) {
     rows_ = FieldRowView("field_rows", p.n);
   }
   polar_contributions(p, W, grid_.spec, bin_, rows_);
-  auto bin_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), bin_);
-  auto rows_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), rows_);
-  for (int i = 0; i < p.n; ++i) {
-    const int b = bin_h(i);
-    if (b < 0) continue;
-    double* dst = &sums_.sums[static_cast<size_t>(b) * kFieldQuantities];
-    for (int q = 0; q < kFieldQuantities; ++q) dst[q] += rows_h(i, q);
-  }
-  ++sums_.samples;
+  accumulate_bins(bin_, rows_, grid_.bins(), scratch_, acc_);
+  ++samples_;
 }
 
 }  // namespace kdem

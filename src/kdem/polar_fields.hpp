@@ -35,20 +35,23 @@ struct FieldSums {
 class FieldAccumulator {
  public:
   explicit FieldAccumulator(const PolarGrid& grid);
-  // One sample of the current state: contact virial and per-particle contributions on the device,
-  // then sums on the host in particle-index order.
+  // One sample of the current state: contact virial, per-particle contributions and their bin sums,
+  // all on the device (nothing crosses to the host until sums() is asked for).
   void sample(Simulation& sim);
   // The same from given particles and virial (W may be empty: no contact stress), for tests.
   void sample(const Particles& p, const VirialView& W);
-  const FieldSums& sums() const { return sums_; }
-  FieldSums& sums() { return sums_; }
+  // The sums so far, copied to the host.
+  const FieldSums& sums();
 
  private:
   PolarGrid grid_;
   FieldSums sums_;
+  long samples_ = 0;
   VirialView W_;
   IntView bin_;
   FieldRowView rows_;
+  BinSortScratch scratch_;
+  BinSumView acc_;
 };
 
 }  // namespace kdem
