@@ -5,6 +5,7 @@ add_executable(kdem_tests
   test_h5_output.cpp
   test_hopper.cpp
   test_hopper_fields.cpp
+  test_config_errors.cpp
   test_hopper_theory.cpp
   test_field_fits.cpp
   test_neighbor_list.cpp

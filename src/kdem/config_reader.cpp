@@ -97,7 +97,15 @@ std::string TableReader::qualified(const std::string& key) const {
 }
 
 void TableReader::fail(const std::string& key, const std::string& message) const {
-  throw ConfigError("config error: " + qualified(key) + ": " + message);
+  // A key that is absent (missing, or its default rejected) is often a misspelt one: name it.
+  std::string hint;
+  if (!table_->contains(key))
+    for (const auto& [k, v] : *table_) {
+      const std::string written(k.str());
+      if (std::find(used_.begin(), used_.end(), written) == used_.end() && nearest_key(written, {key}) == key)
+        hint = " (the table has \"" + written + "\": a misspelling of \"" + key + "\"?)";
+    }
+  throw ConfigError("config error: " + qualified(key) + ": " + message + hint);
 }
 
 bool TableReader::has(const std::string& key) const { return table_->contains(key); }
@@ -116,7 +124,7 @@ double TableReader::number(const std::string& key, Range range, std::optional<do
   }
   if (!range.contains(value)) {
     std::ostringstream s;
-    s << value << " is out of range; allowed: " << range.describe();
+    s << value << (table_->contains(key) ? "" : " (the default)") << " is out of range; allowed: " << range.describe();
     fail(key, s.str());
   }
   resolved_->insert_or_assign(key, value);

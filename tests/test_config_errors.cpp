@@ -1,0 +1,117 @@
+// Bad input (issue 5): a table of malformed configs, each with the words its message must contain
+// (the key, the offending value, what is allowed). Every one is a ConfigError (exit status 2 in the
+// app), never a crash or a silently accepted value.
+#include <catch2/catch.hpp>
+#include <string>
+#include <vector>
+
+#include "kdem/config_reader.hpp"
+#include "kdem/hopper_config.hpp"
+#include "kdem/scene_config.hpp"
+
+using namespace kdem;
+
+namespace {
+
+struct BadConfig {
+  const char* scene;    // "box" (tests/cli/determinism.toml) or "hopper" (tests/cli/hopper_tiny.toml)
+  const char* find;     // text replaced in the base config ("" appends `replace`)
+  const char* replace;
+  std::vector<const char*> expect;  // substrings of the message
+};
+
+std::string base(const std::string& scene) {
+  return read_config_file(std::string(KDEM_TEST_DATA) + "/../cli/" +
+                          (scene == "box" ? "determinism.toml" : "hopper_tiny.toml"));
+}
+
+std::string parse_error(const std::string& scene, const std::string& text) {
+  try {
+    if (scene == "box")
+      parse_scene_config(text, "bad.toml");
+    else
+      parse_hopper_config(text, "bad.toml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(accepted)";
+}
+
+}  // namespace
+
+TEST_CASE("malformed configs give messages naming the key, the value and the allowed range", "[config]") {
+  const std::vector<BadConfig> table = {
+      // Syntax and types.
+      {"box", "steps = 4000", "steps = = 4000", {"bad.toml:4:9", "TOML syntax"}},
+      {"box", "steps = 4000", "steps = \"many\"", {"[run].steps", "many", "integer"}},
+      {"box", "count = 240", "count = 2.5", {"[particles].count", "2.5"}},
+      {"box", "mu = 0.5", "mu = true", {"[contact].mu", "true", "number"}},
+      {"box", "hi = [1.0, 1.5, 0.4]", "hi = [1.0, 1.5]", {"[domain].hi", "3"}},
+      {"box", "periodic = [false, false, true]", "periodic = [0, 0, 1]", {"[domain].periodic"}},
+      // Missing required keys and unknown keys.
+      {"box", "steps = 4000", "", {"[run].steps", "missing"}},
+      {"box", "count = 240", "cuont = 240", {"[particles].count", "missing", "cuont", "misspelling"}},
+      {"box", "[contact]", "[contacts]", {"contacts", "contact"}},
+      {"hopper", "orifice_width = 0.8", "", {"[hopper].orifice_width", "missing"}},
+      {"hopper", "surface_drop = 0.2", "surfac_drop = 0.2", {"[protocol].surface_drop", "the default", "surfac_drop"}},
+      // Non-positive sizes, counts and times.
+      {"box", "dt = 1e-6", "dt = 0.0", {"[run].dt", "0", "> 0"}},
+      {"box", "dt = 1e-6", "dt = -1e-6", {"[run].dt", "-1e-06"}},
+      {"box", "count = 240", "count = 0", {"[particles].count", "0"}},
+      {"box", "[particles]", "[particles]\ndiameter = -0.1", {"[particles].diameter", "-0.1"}},
+      {"box", "skin = 0.01", "skin = 0.0", {"[neighbor].skin", "0"}},
+      {"hopper", "thickness = 0.3", "thickness = 0.0", {"[hopper].thickness", "0"}},
+      {"hopper", "replicas = 2", "replicas = 0", {"[run].replicas", "0"}},
+      {"hopper", "height = 1.2", "height = -1.2", {"[hopper].height", "-1.2"}},
+      // Friction, polydispersity and densities out of range.
+      {"box", "mu = 0.5", "mu = -0.1", {"[contact].mu", "-0.1", ">= 0"}},
+      {"hopper", "wall_mu = 0.5", "wall_mu = -0.5", {"[hopper].wall_mu", "-0.5"}},
+      {"box", "[particles]", "[particles]\npolydispersity = 1.0", {"[particles].polydispersity", "1", "[0, 1)"}},
+      {"hopper", "density = 2.5", "density = 0", {"[particles].density", "0"}},
+      // Geometry that cannot exist.
+      {"hopper", "wall_angle = 15.0", "wall_angle = 0.0", {"[hopper].wall_angle", "0"}},
+      {"hopper", "wall_angle = 15.0", "wall_angle = 95.0", {"[hopper].wall_angle", "95"}},
+      {"hopper", "orifice_width = 0.8", "orifice_width = 0.1", {"[hopper].orifice_width", "largest particle"}},
+      {"hopper", "free_surface_radius = 2.0", "free_surface_radius = 1.0", {"[protocol].free_surface_radius", "1"}},
+      {"hopper", "free_surface_radius = 2.0", "free_surface_radius = 9.0", {"[protocol].free_surface_radius", "9"}},
+      {"hopper", "below_exit = 0.2", "below_exit = 0.05", {"[hopper].below_exit", "2 diameters"}},
+      {"box", "hi = [1.0, 1.5, 0.4]", "hi = [-1.0, 1.5, 0.4]", {"[domain].hi", "lo"}},
+      {"box", "insert_lo = [0.0, 0.06, 0.0]", "insert_lo = [0.0, 2.0, 0.0]", {"insert"}},
+      {"box", "normal = [0.0, 1.0, 0.0]", "normal = [0.0, 0.0, 0.0]", {"walls", "normal", "direction"}},
+      // Contradictory options.
+      {"hopper", "flow_bin = 0.0009", "flow_bin = 0.00095", {"[protocol].flow_bin", "whole number"}},
+      {"hopper", "settle_min_time = 0.02", "settle_min_time = 0.9", {"[protocol].settle_max_time"}},
+      {"hopper", "[contact]", "[contact]\nkt = 0.0", {"[contact].kt", "mu"}},
+      {"hopper", "bulk_hi = 4.0", "bulk_hi = 0.1", {"[analysis].bulk_hi", "0.1"}},
+      // A time step beyond stability.
+      {"box", "dt = 1e-6", "dt = 2e-5", {"[run].dt", "2e-05", "collision time"}},
+      {"hopper", "dt = 3e-6", "dt = 1e-5", {"[run].dt", "collision time"}},
+      {"hopper", "[contact]", "[contact]\ngamma_n = 1e9", {"[contact].gamma_n", "overdamped"}},
+      // The wrong scene kind.
+      {"hopper", "scene = \"hopper\"", "scene = \"silo\"", {"scene"}},
+  };
+  int checked = 0;
+  for (const BadConfig& b : table) {
+    std::string text = base(b.scene);
+    const std::string find = b.find;
+    const auto at = text.find(find);
+    INFO("case: " << b.scene << ": '" << b.find << "' -> '" << b.replace << "'");
+    REQUIRE(at != std::string::npos);
+    text.replace(at, find.size(), b.replace);
+    const std::string message = b.scene == std::string("hopper") && std::string(b.replace).find("silo") != std::string::npos
+                                    ? [&] {
+                                        try {
+                                          config_scene_kind(text, "bad.toml");
+                                        } catch (const ConfigError& e) {
+                                          return std::string(e.what());
+                                        }
+                                        return std::string("(accepted)");
+                                      }()
+                                    : parse_error(b.scene, text);
+    INFO("message: " << message);
+    CHECK(message != "(accepted)");
+    for (const char* e : b.expect) CHECK_THAT(message, Catch::Contains(e));
+    ++checked;
+  }
+  CHECK(checked >= 30);
+}
