@@ -15,6 +15,12 @@ option(KDEM_NATIVE "Compile for this machine's CPU (-march=native: FMA and wider
 if(KDEM_NATIVE)
   add_compile_options(-march=native)
 endif()
+option(KDEM_SANITIZE "Build kdem, its tests and benchmarks with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(KDEM_SANITIZE)
+  # Kokkos itself stays uninstrumented (it is a prebuilt library); every kdem translation unit is.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Kokkos 3.4 REQUIRED)
 message(STATUS "kdem: Kokkos ${Kokkos_VERSION} from ${Kokkos_DIR}")

@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   run->add_option("--out", out_dir, "Output directory (created if missing)");
   run->add_option("--threads", threads, "Threads for the OpenMP backend (default: all)")->check(CLI::Range(1, 4096));
   run->add_flag("--quiet", quiet, "No progress line");
+  bool resume = false;
+  run->add_flag("--resume", resume, "Hopper: continue the study in --out from its last complete replica");
 
   std::string analyze_path, report_dir;
   bool no_report = false;
@@ -90,6 +92,7 @@ int main(int argc, char** argv) {
       kdem::StudyOptions options;
       options.out_dir = out_dir;
       options.progress = !quiet;
+      options.resume = resume;
       const kdem::StudyResult r = kdem::run_hopper_study(hopper, options);
       std::printf("kdem run: hopper, %d of %ld replicas, m = %.4g +- %.2g (dimensionless), %.1f s, %.3g particle-steps/s; "
                   "output in %s\n",

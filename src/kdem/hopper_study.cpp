@@ -51,6 +51,22 @@ std::string replica_group(int k) {
 // Writes particle snapshots into the HDF5 file and keeps the XDMF sidecar in step.
 class SnapshotWriter {
  public:
+  // Snapshots of replicas before `first_replica` already in the file (a resumed run).
+  void adopt_existing(int first_replica) {
+    if (!h5_.exists("/snapshots")) return;
+    for (int k = 0; k < first_replica; ++k) {
+      std::ostringstream g;
+      g << "/snapshots/replica_" << std::setw(3) << std::setfill('0') << k;
+      if (!h5_.exists(g.str())) continue;
+      for (const std::string& name : h5_.children(g.str())) {
+        const std::string base = g.str() + "/" + name;
+        size_t n = 0;
+        h5_.read_doubles(base + "/radius", &n);
+        snapshots_.push_back(describe(base, n));
+      }
+    }
+  }
+
   SnapshotWriter(H5Output& h5, std::string xmf_path, std::string h5_name)
       : h5_(h5), xmf_(std::move(xmf_path)), h5_name_(std::move(h5_name)) {}
 
@@ -80,6 +96,15 @@ class SnapshotWriter {
     h5_.write(base + "/vertices", cells, n);
     h5_.set_attribute(base, "time", sim_time);
     h5_.set_attribute(base, "label", label);
+    snapshots_.push_back(describe(base, n));
+    h5_.flush();
+    write_xdmf(xmf_, h5_name_, snapshots_);
+  }
+
+  double thickness = 1.0;
+
+ private:
+  XdmfSnapshot describe(const std::string& base, size_t n) const {
     XdmfSnapshot s;
     s.name = base.substr(std::string("/snapshots/").size());
     s.time = static_cast<double>(snapshots_.size());
@@ -88,14 +113,8 @@ class SnapshotWriter {
     s.scalars = {{"radius", base + "/radius", false}, {"id", base + "/id", true}};
     s.vectors = {{"velocity", base + "/velocity", false}, {"angular_velocity", base + "/angular_velocity", false}};
     s.connectivity = base + "/vertices";
-    snapshots_.push_back(s);
-    h5_.flush();
-    write_xdmf(xmf_, h5_name_, snapshots_);
+    return s;
   }
-
-  double thickness = 1.0;
-
- private:
   double box_wrap_z(double z) const { return z - thickness * std::floor(z / thickness); }
   int per_replica_count(int replica) {
     if (replica != current_replica_) current_replica_ = replica, count_ = 0;
@@ -207,6 +226,42 @@ void write_replica(H5Output& h5, const ReplicaResult& r, const Scales& sc, int b
   h5.set_attribute(mf, "fit_residual_rms_gps", r.fit.residual_rms);
 }
 
+// What the final statistics need from a replica that a resumed run finds complete in the file.
+ReplicaResult read_replica_summary(const H5Output& h5, int k) {
+  const std::string g = replica_group(k), mf = g + "/mass_flow";
+  ReplicaResult r;
+  r.replica = k;
+  r.complete = h5.attribute_long(g, "complete") == 1;
+  r.settle_time = h5.attribute_double(g, "settle_time_s");
+  r.n_collect = h5.attribute_long(g, "n_particles_collect");
+  r.surface_before_reshape = h5.attribute_double(g, "surface_radius_before_reshape_cm");
+  r.steps = h5.attribute_long(g, "steps");
+  r.particle_steps = h5.attribute_double(g, "particle_steps");
+  r.wall_seconds = h5.attribute_double(g, "wall_seconds");
+  r.m_s_used = h5.attribute_double(g, "m_s_used_gps");
+  r.tau_used = h5.attribute_double(g, "tau_used_s");
+  r.mass.n_inserted = h5.attribute_long(g + "/mass_book", "n_inserted");
+  r.steady.rate = h5.attribute_double(mf, "steady_rate_gps");
+  r.steady.se = h5.attribute_double(mf, "steady_rate_se_gps");
+  r.fit.m_s = h5.attribute_double(mf, "fit_m_s_gps");
+  r.fit.m_s_se = h5.attribute_double(mf, "fit_m_s_se_gps");
+  r.fit.tau = h5.attribute_double(mf, "fit_tau_s");
+  r.fit.tau_se = h5.attribute_double(mf, "fit_tau_se_s");
+  r.fit.converged = h5.attribute_long(mf, "fit_converged") == 1;
+  r.warnings = h5.read_strings(g + "/warnings");
+  return r;
+}
+
+// A consistent copy of the output after each complete replica, written beside it and renamed into
+// place, so a crash (even SIGKILL in the middle of an HDF5 write) never costs more than the replica
+// in progress.
+void write_checkpoint(H5Output& h5, const std::string& h5_path, const std::string& checkpoint_path) {
+  h5.flush();
+  const std::string partial = checkpoint_path + ".partial";
+  fs::copy_file(h5_path, partial, fs::copy_options::overwrite_existing);
+  fs::rename(partial, checkpoint_path);
+}
+
 std::string format_eta(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
   const long s = std::lround(seconds);
@@ -233,7 +288,26 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
   const Scales sc = dimensionless_scales(c);
   const std::string h5_path = (fs::path(o.out_dir) / "hopper.h5").string();
   const std::string xmf_path = (fs::path(o.out_dir) / "hopper.xmf").string();
-  H5Output h5(h5_path);
+  const std::string checkpoint_path = (fs::path(o.out_dir) / ".hopper.checkpoint.h5").string();
+  int first_replica = 0;
+  if (o.resume) {
+    if (!fs::exists(checkpoint_path))
+      throw ConfigError("config error: --resume: no checkpoint in '" + o.out_dir +
+                        "' (none is written before the first replica completes); run without --resume");
+    {
+      const H5Output ck(checkpoint_path, H5Mode::read);
+      if (ck.read_text("/config") != c.resolved_toml)
+        throw ConfigError("config error: --resume: '" + o.out_dir +
+                          "' was run with a different configuration; resume with the config in its "
+                          "config.resolved.toml, or choose another --out");
+    }
+    fs::copy_file(checkpoint_path, h5_path, fs::copy_options::overwrite_existing);
+  }
+  H5Output h5 = o.resume ? H5Output(h5_path, H5Mode::append) : H5Output(h5_path);
+  if (o.resume)
+    while (first_replica < c.replicas && h5.exists(replica_group(first_replica)) &&
+           h5.attribute_long(replica_group(first_replica), "complete") == 1)
+      ++first_replica;
   h5.write_text("/config", c.resolved_toml);
   h5.write_text("/provenance", provenance_json());
   h5.set_attribute("/", "kdem_version", std::string(kVersion));
@@ -253,6 +327,7 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
   if (c.fields) write_grid(h5, grid);
   SnapshotWriter snaps(h5, xmf_path, "hopper.h5");
   snaps.thickness = g.thickness;
+  snaps.adopt_existing(first_replica);
 
   InterruptGuard guard;
   clear_interrupt();
@@ -263,11 +338,25 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
   double last_print = -1.0;
   double settle_estimate = std::max(c.settle_min_time, 0.15);
 
+  double resumed_wall = 0.0;  // wall time the checkpointed replicas took in earlier runs
+  for (int k = 0; k < first_replica; ++k) {
+    ReplicaResult r = read_replica_summary(h5, k);
+    resumed_wall += r.wall_seconds;
+    settle_estimate = r.settle_time;
+    if (k == 0 && c.shaping_source == "first_replica" && r.fit.converged && r.fit.m_s > 0 && r.fit.tau > 0)
+      m_s = r.fit.m_s, tau = r.fit.tau;
+    ++result.replicas_done;
+    result.steps += r.steps;
+    done.push_back(std::move(r));
+  }
+  if (o.resume && o.progress)
+    std::fprintf(stderr, "resuming: %d of %ld replicas complete in the checkpoint\n", first_replica, c.replicas);
+
   auto planned_time = [&](double settle) {
     return settle + c.static_time + c.startup_taus * tau + surface_drop_mass(c, g) / m_s;
   };
 
-  for (int k = 0; k < c.replicas && !result.interrupted; ++k) {
+  for (int k = first_replica; k < c.replicas && !result.interrupted; ++k) {
     ProtocolHooks hooks;
     hooks.interrupted = [] { return interrupt_requested(); };
     hooks.warning = [](const std::string& w) { std::fprintf(stderr, "\nwarning: %s\n", w.c_str()); };
@@ -297,6 +386,7 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
     }
     write_replica(h5, r, sc, grid.bins());
     h5.flush();
+    if (r.complete) write_checkpoint(h5, h5_path, checkpoint_path);
     result.interrupted = !r.complete;
     if (r.complete) {
       settle_estimate = r.settle_time;
@@ -329,7 +419,7 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
     se_method = "batch means within the single replica";
   }
   result.complete = result.replicas_done == c.replicas;
-  result.wall_seconds = wall.seconds();
+  result.wall_seconds = wall.seconds() + resumed_wall;
   result.particle_steps_per_second = particle_steps / std::max(result.wall_seconds, 1e-9);
   result.m_dot_dimless = m.mean / sc.mass_flow;
   result.m_dot_dimless_se = m.se / sc.mass_flow;

@@ -10,6 +10,9 @@ namespace kdem {
 struct StudyOptions {
   std::string out_dir = "kdem-out";
   bool progress = true;
+  // Continue from the checkpoint in out_dir (the output as it was after the last complete replica):
+  // replicas are deterministic, so the resumed study is bitwise the one that was not interrupted.
+  bool resume = false;
 };
 
 struct StudyResult {

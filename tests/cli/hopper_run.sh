@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # End-to-end: `kdem run` on a tiny hopper writes hopper.h5 (complete), hopper.xmf and summary.json
-# with the documented keys, bitwise the same with 1 and 2 threads; Ctrl-C (SIGINT) ends a run with exit 130 and an output marked incomplete.
+# with the documented keys, bitwise the same with 1 and 2 threads and after SIGKILL + --resume; Ctrl-C (SIGINT) ends a run with exit 130 and an output marked incomplete.
 # Usage: hopper_run.sh KDEM CONFIG WORKDIR
 set -euo pipefail
 kdem=$1 config=$2 work=$3
@@ -104,4 +104,48 @@ with h5py.File(os.path.join(d, "hopper.h5"), "r") as f:
     assert f.attrs["complete"] == 0 and f.attrs["interrupted"] == 1
     assert f["replicas/replica_000"].attrs["complete"] == 0
 print("interrupted output ok")
+PY
+# No replica finished before the interrupt: nothing to resume from, a clear bad-input error.
+set +e
+"$kdem" run "$config" --out "$work/interrupted" --quiet --resume 2>"$work/resume_err.txt"; rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q "no checkpoint" "$work/resume_err.txt" || { echo "resume without checkpoint: rc $rc"; exit 1; }
+
+# SIGKILL once the first replica is checkpointed, then --resume: bitwise the uninterrupted study.
+"$kdem" run "$config" --out "$work/killed" --quiet --threads 2 &
+pid=$!
+for i in $(seq 1 600); do
+  [ -e "$work/killed/.hopper.checkpoint.h5" ] && break
+  kill -0 "$pid" 2>/dev/null || break
+  sleep 0.1
+done
+kill -9 "$pid" 2>/dev/null || true
+wait "$pid" 2>/dev/null || true
+"$kdem" run "$config" --out "$work/killed" --quiet --threads 2 --resume
+"$py" - "$work" <<'PY'
+import json, sys, os
+w = sys.argv[1]
+a = json.load(open(os.path.join(w, "full", "summary.json")))
+b = json.load(open(os.path.join(w, "killed", "summary.json")))
+assert b["complete"] is True and b["replicas"] == 2, b
+for ra, rb in zip(a["per_replica"], b["per_replica"]):
+    for k in ["m_dot_gps", "m_dot_gps_se", "m_s_fit_gps", "tau_fit_s", "n_particles_collect"]:
+        assert ra[k] == rb[k], (k, ra[k], rb[k])
+assert a["m_dot_dimless"] == b["m_dot_dimless"] and a["m_dot_dimless_se"] == b["m_dot_dimless_se"]
+try:
+    import h5py, numpy as np
+except ImportError:
+    sys.exit(0)
+with h5py.File(os.path.join(w, "full", "hopper.h5"), "r") as fa, h5py.File(os.path.join(w, "killed", "hopper.h5"), "r") as fb:
+    for k in range(2):
+        g = f"replicas/replica_{k:03d}"
+        for d in ["mass_flow/discharged_g", "fields/flowing/sums", "fields/static/sums"]:
+            assert np.array_equal(fa[f"{g}/{d}"][()], fb[f"{g}/{d}"][()]), f"{g}/{d} differs after resume"
+        last = sorted(fa[f"snapshots/replica_{k:03d}"])[-1]
+        q = f"snapshots/replica_{k:03d}/{last}/position"
+        assert np.array_equal(fa[q][()], fb[q][()]), q
+    assert fb.attrs["complete"] == 1
+xmf = open(os.path.join(w, "killed", "hopper.xmf")).read()
+assert xmf.count("Polyvertex") == 12, xmf.count("Polyvertex")
+print("resume after SIGKILL ok")
 PY
