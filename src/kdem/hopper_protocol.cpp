@@ -271,12 +271,15 @@ class ReplicaRunner {
     mass_prev_ = m;
   }
 
-  // Summed on the host in index order: independent of the thread count.
+  // Summed on the host in index order: independent of the thread count. Only positions and masses
+  // cross to the host (every flow_sample_every steps).
   double mass_above_exit() const {
-    const HostParticles h = to_host(sim_->particles());
+    const Particles& p = sim_->particles();
+    auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.x);
+    auto mass = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.mass);
     double m = 0.0;
-    for (int i = 0; i < h.n; ++i)
-      if (h.x(i, 1) > g_.y_exit) m += h.mass(i);
+    for (int i = 0; i < p.n; ++i)
+      if (x(i, 1) > g_.y_exit) m += mass(i);
     return m;
   }
 
