@@ -67,6 +67,12 @@ TEST_CASE("hopper geometry: r0, w0, wall normals and bounds", "[hopper]") {
   Vec3 del;
   REQUIRE(wall_branch(R, {0.39, g.y_exit - 0.03, 0.0}, del));
   CHECK(std::sqrt(dot(del, del)) == Approx(std::hypot(0.01, 0.03)).epsilon(1e-9));
+  // Just under the edge on the far side of the wall's plane: the zero-thickness plate's edge is
+  // still the nearest point. Behind the face itself there is no contact (the walls are one-sided).
+  REQUIRE(wall_branch(R, {0.41, g.y_exit - 0.03, 0.0}, del));
+  CHECK(dot(Vec3{0.41, g.y_exit - 0.03, 0.0} - R.point, R.normal) < 0.0);
+  CHECK(std::sqrt(dot(del, del)) == Approx(std::hypot(0.01, 0.03)).epsilon(1e-9));
+  CHECK_FALSE(wall_branch(R, {0.6, g.y_exit + 0.5, 0.0}, del));
   // Polar coordinates about the apex and the hopper area under an arc.
   CHECK(HopperGeometry::radius(3.0, 4.0) == 5.0);
   CHECK(HopperGeometry::angle(g.r0 * std::sin(theta), g.r0 * std::cos(theta)) == Approx(theta).epsilon(1e-14));

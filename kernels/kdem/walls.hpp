@@ -17,17 +17,21 @@ struct PlaneWall {
   int active;      // a closed gate is active, an open one is not
 };
 
-// Branch vector from the nearest wall point to x, and whether x is in front of the wall.
+// Branch vector from the nearest wall point to x, and whether x can touch the wall. The face is
+// one-sided: behind it there is no contact (as a LAMMPS plane region). A bounded strip is a plate
+// of zero thickness, so past either end the nearest point is the edge line, reachable from both
+// sides (a particle passing just under a hopper wall's lower edge still meets the edge).
 KOKKOS_INLINE_FUNCTION bool wall_branch(const PlaneWall& w, const Vec3& x, Vec3& del) {
   const Vec3 rel = x - w.point;
   const double h = dot(rel, w.normal);
-  if (h <= 0.0) return false;  // behind the plane: no contact (as a LAMMPS plane region)
-  del = h * w.normal;
+  double beyond = 0.0;
   if (w.bounded) {
     const double s = dot(rel, w.along);
-    const double beyond = s < w.s_lo ? s - w.s_lo : (s > w.s_hi ? s - w.s_hi : 0.0);
-    if (beyond != 0.0) del += beyond * w.along;  // past the end: contact with the edge line
+    beyond = s < w.s_lo ? s - w.s_lo : (s > w.s_hi ? s - w.s_hi : 0.0);
   }
+  if (h <= 0.0 && beyond == 0.0) return false;
+  del = h * w.normal;
+  if (beyond != 0.0) del += beyond * w.along;
   return true;
 }
 
