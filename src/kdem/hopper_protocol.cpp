@@ -122,9 +122,7 @@ class ReplicaRunner {
     s.dt = c_.dt;
     s.skin = c_.skin;
     s.reorder_every = static_cast<int>(c_.reorder_every);
-    s.pair_kernel = c_.pair_kernel == "full_list" ? PairKernel::full_list
-                    : c_.pair_kernel == "colored" ? PairKernel::colored
-                                                  : PairKernel::automatic;
+    s.pair_kernel = pair_kernel_named(c_.pair_kernel);
     box_ = s.box;
     sim_ = std::make_unique<Simulation>(s, to_device(h), g_.make_walls({c_.kn, c_.kt, c_.gamma_n, c_.gamma_t, c_.wall_mu}));
     sim_->setup();

@@ -22,10 +22,12 @@ EngineSettings engine_settings(const SceneConfig& c) {
   s.dt = c.dt;
   s.skin = c.skin;
   s.reorder_every = static_cast<int>(c.reorder_every);
-  s.pair_kernel = c.pair_kernel == "full_list" ? PairKernel::full_list
-                  : c.pair_kernel == "colored" ? PairKernel::colored
-                                               : PairKernel::automatic;
+  s.pair_kernel = pair_kernel_named(c.pair_kernel);
   return s;
+}
+
+PairKernel pair_kernel_named(const std::string& name) {
+  return name == "full_list" ? PairKernel::full_list : name == "colored" ? PairKernel::colored : PairKernel::automatic;
 }
 
 std::vector<PlaneWall> make_walls(const SceneConfig& c) {

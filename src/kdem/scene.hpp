@@ -1,5 +1,6 @@
 #pragma once
 // Turns a validated SceneConfig into engine objects: settings, walls and inserted particles.
+#include <string>
 #include <vector>
 
 #include "kdem/random.hpp"
@@ -9,6 +10,8 @@
 namespace kdem {
 
 EngineSettings engine_settings(const SceneConfig& c);
+// [neighbor].pair_kernel as validated by the config readers: "auto", "full_list" or "colored".
+PairKernel pair_kernel_named(const std::string& name);
 std::vector<PlaneWall> make_walls(const SceneConfig& c);
 
 // Non-overlapping random insertion: sites on a lattice with spacing just above the largest diameter
