@@ -161,11 +161,7 @@ void Simulation::compute_forces(bool update_history) {
     timer.reset();
   }
   if (any_wall_active_) {
-    const int nw = static_cast<int>(walls_host_.size());
-    if (wall_candidates_stale_) {
-      find_wall_candidates(p_, walls_, nw, s_.skin, wall_candidates_);
-      wall_candidates_stale_ = false;
-    }
+    const int nw = refresh_wall_candidates();
     if (wall_friction_)
       add_wall_forces<true>(p_, walls_, nw, wall_candidates_, wall_history_, s_.dt, update_history);
     else
@@ -177,6 +173,15 @@ void Simulation::compute_forces(bool update_history) {
   }
 }
 
+int Simulation::refresh_wall_candidates() {
+  const int nw = static_cast<int>(walls_host_.size());
+  if (wall_candidates_stale_) {
+    find_wall_candidates(p_, walls_, nw, s_.skin, wall_candidates_);
+    wall_candidates_stale_ = false;
+  }
+  return nw;
+}
+
 void Simulation::contact_virial(const VirialView& W) {
   if (list_.neighbors.extent(0) == 0 || list_.x_at_build.extent(0) == 0) rebuild_neighbors(false);
   if (friction_)
@@ -184,11 +189,7 @@ void Simulation::contact_virial(const VirialView& W) {
   else
     pair_contact_virial<false>(p_, s_.box, list_, s_.contact, s_.dt, W);
   if (!any_wall_active_) return;
-  const int nw = static_cast<int>(walls_host_.size());
-  if (wall_candidates_stale_) {
-    find_wall_candidates(p_, walls_, nw, s_.skin, wall_candidates_);
-    wall_candidates_stale_ = false;
-  }
+  const int nw = refresh_wall_candidates();
   if (wall_friction_)
     add_wall_contact_virial<true>(p_, walls_, nw, wall_candidates_, wall_history_, s_.dt, W);
   else

@@ -89,7 +89,8 @@ class Simulation {
   void compute_forces(bool update_history);
   void apply_order(const IntView& order);  // gather every per-particle array (history rows too)
   void refresh_max_radius();
-  void upload_walls();  // copies walls_host_ to the device and marks the wall candidates stale
+  void upload_walls();
+  int refresh_wall_candidates();  // finds them again after a rebuild or a wall toggle; returns the wall count  // copies walls_host_ to the device and marks the wall candidates stale
   void recenter_far_particles();
 
   EngineSettings s_;
