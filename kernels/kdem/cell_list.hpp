@@ -116,16 +116,7 @@ struct CellList {
         });
     Kokkos::parallel_for(
         "kdem::cells::order", Kokkos::RangePolicy<ExecSpace>(0, ncell), KOKKOS_LAMBDA(int c) {
-          const int s = start_(c), e = start_(c + 1);
-          for (int a = s + 1; a < e; ++a) {
-            const int key = sorted_(a);
-            int b2 = a - 1;
-            while (b2 >= s && sorted_(b2) > key) {
-              sorted_(b2 + 1) = sorted_(b2);
-              --b2;
-            }
-            sorted_(b2 + 1) = key;
-          }
+          sort_ascending(sorted_, start_(c), start_(c + 1));
         });
   }
 };

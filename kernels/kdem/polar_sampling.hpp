@@ -139,15 +139,7 @@ inline void accumulate_bins(const IntView& bin, const FieldRowView& rows, int nb
   Kokkos::parallel_for(
       "kdem::fields::sum", Kokkos::RangePolicy<ExecSpace>(0, nbins), KOKKOS_LAMBDA(int b) {
         const int first = start(b), last = start(b + 1);
-        for (int a = first + 1; a < last; ++a) {  // insertion sort: bins hold tens of particles
-          const int key = sorted(a);
-          int k = a - 1;
-          while (k >= first && sorted(k) > key) {
-            sorted(k + 1) = sorted(k);
-            --k;
-          }
-          sorted(k + 1) = key;
-        }
+        sort_ascending(sorted, first, last);
         for (int q = 0; q < kFieldQuantities; ++q) {
           double sum = 0.0;
           for (int a = first; a < last; ++a) sum += rows(sorted(a), q);

@@ -171,7 +171,6 @@ class ReplicaRunner {
       fail(m.str());
     }
     remove_beyond(r_.r_s);
-    r_.mass.n_removed_shaping = removed_shaping_n_;
     snapshot("shaped");
     finish_phase();
   }
