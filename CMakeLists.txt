@@ -64,6 +64,7 @@ add_library(kdem_core
   src/kdem/scene_config.cpp
   src/kdem/scene.cpp
   src/kdem/simulation.cpp
+  src/kdem/engine_checkpoint.cpp
   src/kdem/runner.cpp
   src/kdem/flow_fit.cpp
   src/kdem/field_fits.cpp

@@ -57,4 +57,49 @@ inline PlaneWall plane_wall(Vec3 point, Vec3 normal, HookeParams c) {
   return w;
 }
 
+// A dense frictional pile on a tilted wall and a floor, periodic in z, run until contacts and
+// history are well developed.
+inline Simulation frictional_pile(int reorder_every, PairKernel kernel) {
+  SceneConfig c;
+  c.dt = 1e-6;
+  c.lo = {0, 0, 0};
+  c.hi = {1.2, 1.2, 0.45};
+  c.periodic = {false, false, true};
+  c.gravity = {0, -981, 0};
+  c.count = 300;
+  c.diameter = 0.1;
+  c.polydispersity = 0.1;
+  c.density = 2.5;
+  c.insert_lo = {0.0, 0.1, 0.0};
+  c.insert_hi = {1.2, 1.2, 0.45};
+  c.initial_speed = 0.0;
+  c.kn = 2.568e6, c.kt = 2.0 / 7.0 * c.kn, c.gamma_n = 5.094e3, c.gamma_t = 0.5 * c.gamma_n, c.mu = 0.5;
+  c.skin = 0.01;
+  c.reorder_every = reorder_every;
+  c.seed = 7;
+  WallConfig floor;
+  floor.point = {0, 0.05, 0};
+  floor.normal = {0, 1, 0};
+  floor.mu = 0.3;
+  WallConfig tilt;
+  tilt.point = {0, 0.3, 0};
+  tilt.normal = {-0.3420201433256687, 0.9396926207859084, 0};
+  tilt.mu = 0.5;
+  tilt.bounded = true;
+  tilt.along = {0.9396926207859084, 0.3420201433256687, 0};
+  tilt.s_lo = 0.0, tilt.s_hi = 0.7;
+  WallConfig left, right;
+  left.point = {0, 0, 0};
+  left.normal = {1, 0, 0};
+  right.point = {1.2, 0, 0};
+  right.normal = {-1, 0, 0};
+  left.mu = right.mu = 0.0;  // one frictionless wall kind in the mix
+  c.walls = {floor, tilt, left, right};
+  const auto walls = make_walls(c);
+  EngineSettings settings = engine_settings(c);
+  settings.pair_kernel = kernel;
+  Simulation sim(settings, to_device(insert_particles(c, walls)), walls);
+  return sim;
+}
+
 }  // namespace kdem::test

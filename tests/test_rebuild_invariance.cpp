@@ -13,51 +13,6 @@ using namespace kdem;
 
 namespace {
 
-// A dense frictional pile on a tilted wall and a floor, periodic in z, run until contacts and
-// history are well developed.
-Simulation make_pile(int reorder_every, PairKernel kernel) {
-  SceneConfig c;
-  c.dt = 1e-6;
-  c.lo = {0, 0, 0};
-  c.hi = {1.2, 1.2, 0.45};
-  c.periodic = {false, false, true};
-  c.gravity = {0, -981, 0};
-  c.count = 300;
-  c.diameter = 0.1;
-  c.polydispersity = 0.1;
-  c.density = 2.5;
-  c.insert_lo = {0.0, 0.1, 0.0};
-  c.insert_hi = {1.2, 1.2, 0.45};
-  c.initial_speed = 0.0;
-  c.kn = 2.568e6, c.kt = 2.0 / 7.0 * c.kn, c.gamma_n = 5.094e3, c.gamma_t = 0.5 * c.gamma_n, c.mu = 0.5;
-  c.skin = 0.01;
-  c.reorder_every = reorder_every;
-  c.seed = 7;
-  WallConfig floor;
-  floor.point = {0, 0.05, 0};
-  floor.normal = {0, 1, 0};
-  floor.mu = 0.3;
-  WallConfig tilt;
-  tilt.point = {0, 0.3, 0};
-  tilt.normal = {-0.3420201433256687, 0.9396926207859084, 0};
-  tilt.mu = 0.5;
-  tilt.bounded = true;
-  tilt.along = {0.9396926207859084, 0.3420201433256687, 0};
-  tilt.s_lo = 0.0, tilt.s_hi = 0.7;
-  WallConfig left, right;
-  left.point = {0, 0, 0};
-  left.normal = {1, 0, 0};
-  right.point = {1.2, 0, 0};
-  right.normal = {-1, 0, 0};
-  left.mu = right.mu = 0.0;  // one frictionless wall kind in the mix
-  c.walls = {floor, tilt, left, right};
-  const auto walls = make_walls(c);
-  EngineSettings settings = engine_settings(c);
-  settings.pair_kernel = kernel;
-  Simulation sim(settings, to_device(insert_particles(c, walls)), walls);
-  return sim;
-}
-
 struct State {
   std::map<int, std::array<double, 12>> by_id;        // x, v, omega, f/torque... keyed by id
   std::map<std::pair<int, int>, std::array<double, 3>> history;  // touching pairs (id_i, id_j)
@@ -109,7 +64,7 @@ void require_identical(const State& a, const State& b, bool bitwise = true) {
 // a re-evaluation is compared with a first evaluation from the same state: each variant runs its own
 // identical (deterministic) pile to that state.
 Simulation developed_pile(PairKernel kernel) {
-  Simulation sim = make_pile(0, kernel);
+  Simulation sim = test::frictional_pile(0, kernel);
   sim.setup();
   sim.run(60000);  // 0.06 s: the pile has landed and is compacting
   return sim;
@@ -149,8 +104,8 @@ TEST_CASE("forces and history survive a forced rebuild and a random permutation"
 }
 
 TEST_CASE("full-list trajectories do not depend on spatial reordering or rebuild timing", "[neighbor][history]") {
-  Simulation plain = make_pile(0, PairKernel::full_list);
-  Simulation sorted = make_pile(1, PairKernel::full_list);  // reorder at every rebuild
+  Simulation plain = test::frictional_pile(0, PairKernel::full_list);
+  Simulation sorted = test::frictional_pile(1, PairKernel::full_list);  // reorder at every rebuild
   plain.setup();
   sorted.setup();
   for (int k = 0; k < 10; ++k) {

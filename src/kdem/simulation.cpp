@@ -120,13 +120,22 @@ void Simulation::recenter_far_particles() {
 void Simulation::rebuild_neighbors(bool reorder) {
   Kokkos::Timer timer;
   recenter_far_particles();
+  if (reorder) {
+    const double cutoff = 2.0 * max_radius_ + s_.skin;
+    cells_.build(p_, s_.box, make_cell_grid(s_.box, cutoff, 2L * p_.n + 1024));
+    apply_order(cells_.sorted);
+  }
+  build_list();
+  if (profile_) {
+    Kokkos::fence();
+    times_.neighbor += timer.seconds();
+  }
+}
+
+void Simulation::build_list() {
   const double cutoff = 2.0 * max_radius_ + s_.skin;
   const CellGrid grid = make_cell_grid(s_.box, cutoff, 2L * p_.n + 1024);
   cells_.build(p_, s_.box, grid);
-  if (reorder) {
-    apply_order(cells_.sorted);
-    cells_.build(p_, s_.box, grid);
-  }
   build_neighbor_list(list_, p_, s_.box, cells_, friction_);
   wall_candidates_stale_ = true;
   if (pair_kernel_ == PairKernel::colored &&
@@ -134,10 +143,6 @@ void Simulation::rebuild_neighbors(bool reorder) {
     coloring_ = color_slabs(grid.slabs(), s_.box.periodic[grid.slab_axis()]);
     colored_slabs_ = grid.slabs();
     colored_axis_ = grid.slab_axis();
-  }
-  if (profile_) {
-    Kokkos::fence();
-    times_.neighbor += timer.seconds();
   }
 }
 
@@ -301,6 +306,133 @@ double Simulation::kinetic_energy() const {
       },
       ke);
   return ke;
+}
+
+}  // namespace kdem
+
+namespace kdem {
+
+namespace {
+
+// Row-major flat copies of rank-1 to rank-3 Views, indexed element by element so the order does
+// not depend on the View's layout (LayoutRight on the host, LayoutLeft on CUDA).
+template <class T, class View>
+std::vector<T> flatten(const View& v) {
+  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v);
+  std::vector<T> out;
+  out.reserve(h.size());
+  const size_t n0 = h.extent(0), n1 = View::rank > 1 ? h.extent(1) : 1, n2 = View::rank > 2 ? h.extent(2) : 1;
+  for (size_t i = 0; i < n0; ++i)
+    for (size_t j = 0; j < n1; ++j)
+      for (size_t k = 0; k < n2; ++k) {
+        if constexpr (View::rank == 1) out.push_back(h(i));
+        else if constexpr (View::rank == 2) out.push_back(h(i, j));
+        else out.push_back(h(i, j, k));
+      }
+  return out;
+}
+
+// The inverse: fills an allocated View from a row-major flat vector of exactly its size.
+template <class View, class T>
+void fill_view(const View& v, const std::vector<T>& flat, const char* what) {
+  if (flat.size() != v.size()) {
+    std::ostringstream m;
+    m << "restore_state: " << what << " holds " << flat.size() << " values, " << v.size() << " expected";
+    throw std::invalid_argument(m.str());
+  }
+  auto h = Kokkos::create_mirror_view(v);
+  const size_t n0 = h.extent(0), n1 = View::rank > 1 ? h.extent(1) : 1, n2 = View::rank > 2 ? h.extent(2) : 1;
+  size_t at = 0;
+  for (size_t i = 0; i < n0; ++i)
+    for (size_t j = 0; j < n1; ++j)
+      for (size_t k = 0; k < n2; ++k) {
+        if constexpr (View::rank == 1) h(i) = flat[at++];
+        else if constexpr (View::rank == 2) h(i, j) = flat[at++];
+        else h(i, j, k) = flat[at++];
+      }
+  Kokkos::deep_copy(v, h);
+}
+
+}  // namespace
+
+EngineState Simulation::save_state() const {
+  EngineState s;
+  s.particles = to_host(p_);
+  s.step = step_;
+  s.walls = static_cast<int>(walls_host_.size());
+  for (const PlaneWall& w : walls_host_) s.wall_active.push_back(w.active ? 1 : 0);
+  if (list_.x_at_build.extent(0) == static_cast<size_t>(p_.n)) s.x_at_build = flatten<double>(list_.x_at_build);
+  s.capacity = list_.capacity;
+  s.builds = list_.builds;
+  s.grow_events = list_.grow_events;
+  if (list_.partner_ids.extent(0) == static_cast<size_t>(p_.n)) {
+    s.count = flatten<int>(list_.count);
+    s.partner_ids = flatten<int>(list_.partner_ids);
+    s.history = flatten<double>(list_.history);
+    // Slots past a row's count are unused (never read, left uninitialised by the build): make them
+    // canonical so that equal states compare and store equal.
+    const size_t cap = static_cast<size_t>(list_.capacity);
+    for (size_t i = 0; i < s.count.size(); ++i)
+      for (size_t k = static_cast<size_t>(s.count[i]); k < cap; ++k) {
+        s.partner_ids[i * cap + k] = -1;
+        for (int c = 0; c < 3; ++c) s.history[(i * cap + k) * 3 + c] = 0.0;
+      }
+  }
+  if (wall_history_.extent(0) > 0) s.wall_history = flatten<double>(wall_history_);
+  return s;
+}
+
+void Simulation::restore_state(const EngineState& s) {
+  const int n = s.particles.n;
+  const int nw = static_cast<int>(walls_host_.size());
+  if (s.walls != nw || static_cast<int>(s.wall_active.size()) != nw) {
+    std::ostringstream m;
+    m << "restore_state: the state has " << s.walls << " walls, this simulation " << nw;
+    throw std::invalid_argument(m.str());
+  }
+  if (s.x_at_build.size() != 3 * static_cast<size_t>(n))
+    throw std::invalid_argument("restore_state: the state has no neighbour-list reference positions");
+  if (friction_ && s.count.size() != static_cast<size_t>(n))
+    throw std::invalid_argument("restore_state: the scene has friction but the state no pair history");
+  if (s.capacity < 1) throw std::invalid_argument("restore_state: neighbour capacity must be positive");
+
+  p_ = to_device(s.particles);
+  step_ = s.step;
+  for (int k = 0; k < nw; ++k) walls_host_[k].active = s.wall_active[k];
+  upload_walls();
+  if (wall_friction_) {
+    wall_history_ = HistoryView("wall_history", n, nw);
+    fill_view(wall_history_, s.wall_history, "wall history");
+  }
+  refresh_max_radius();
+  validate_geometry();
+
+  list_ = NeighborList();
+  list_.skin = s_.skin;
+  list_.capacity = s.capacity;
+  if (friction_) {
+    list_.count = IntView("neighbor_count", n);
+    list_.partner_ids = Int2View("partner_ids", n, s.capacity);
+    list_.history = HistoryView("shear_history", n, s.capacity);
+    fill_view(list_.count, s.count, "neighbour counts");
+    fill_view(list_.partner_ids, s.partner_ids, "partner ids");
+    fill_view(list_.history, s.history, "pair history");
+  }
+  // The list the saved run was using is the one built at x_at_build (rows are sorted by partner id,
+  // so the build is deterministic); build it there, carrying the saved history over, then put the
+  // particles back where they are now.
+  Vec3View now("x_now", n);
+  Kokkos::deep_copy(now, p_.x);
+  Vec3View at_build("x_at_build", n);
+  fill_view(at_build, s.x_at_build, "x_at_build");
+  Kokkos::deep_copy(p_.x, at_build);
+  build_list();
+  Kokkos::deep_copy(p_.x, now);
+  if (list_.capacity != s.capacity)
+    throw std::invalid_argument("restore_state: the list rebuilt at x_at_build does not fit the saved capacity");
+  list_.builds = s.builds;
+  list_.grow_events = s.grow_events;
+  wall_candidates_stale_ = true;
 }
 
 }  // namespace kdem

@@ -10,6 +10,7 @@
 #include "kdem/cell_list.hpp"
 #include "kdem/contact_hooke_history.hpp"
 #include "kdem/contact_virial.hpp"
+#include "kdem/engine_state.hpp"
 #include "kdem/neighbor_list.hpp"
 #include "kdem/pair_forces_colored.hpp"
 #include "kdem/particles.hpp"
@@ -65,6 +66,14 @@ class Simulation {
   // Appends particles (their history starts empty).
   void insert_particles(const HostParticles& added);
 
+  // The complete dynamic state (engine_state.hpp), and its restoration into a Simulation made with
+  // the same settings and walls: the run then continues bitwise as the saved one would have. The
+  // restore rebuilds the neighbour list at the saved reference positions and carries the saved
+  // history into it, so no force is recomputed and no history advanced. Throws
+  // std::invalid_argument when the state does not fit this Simulation (wall count, array sizes).
+  EngineState save_state() const;
+  void restore_state(const EngineState& state);
+
   const Particles& particles() const { return p_; }
   Particles& particles_mutable() { return p_; }
   const NeighborList& neighbor_list() const { return list_; }
@@ -92,6 +101,7 @@ class Simulation {
   void upload_walls();
   int refresh_wall_candidates();  // finds them again after a rebuild or a wall toggle; returns the wall count  // copies walls_host_ to the device and marks the wall candidates stale
   void recenter_far_particles();
+  void build_list();  // cells, Verlet list (history carried) and slab coloring for the current positions
 
   EngineSettings s_;
   Particles p_;
