@@ -73,6 +73,7 @@ add_library(kdem_core
   src/kdem/hopper_geometry.cpp
   src/kdem/hopper_fill.cpp
   src/kdem/hopper_protocol.cpp
+  src/kdem/replica_checkpoint.cpp
   src/kdem/hopper_study.cpp
   src/kdem/interrupt.cpp
   src/kdem/polar_fields.cpp

@@ -26,10 +26,8 @@ void set_rows3(HostView& v, const std::vector<double>& flat, int n) {
 
 }  // namespace
 
-void write_engine_state(H5Output& h5, const std::string& group, const EngineState& s) {
-  const HostParticles& p = s.particles;
+void write_particles(H5Output& h5, const std::string& pg, const HostParticles& p) {
   const size_t n = static_cast<size_t>(p.n);
-  const std::string pg = group + "/particles";
   std::vector<long> id(n);
   std::vector<double> radius(n), mass(n);
   for (size_t i = 0; i < n; ++i) id[i] = p.id(i), radius[i] = p.radius(i), mass[i] = p.mass(i);
@@ -41,6 +39,32 @@ void write_engine_state(H5Output& h5, const std::string& group, const EngineStat
   h5.write(pg + "/omega", rows3(p.omega, p.n), n, 3);
   h5.write(pg + "/f", rows3(p.f, p.n), n, 3);
   h5.write(pg + "/torque", rows3(p.torque, p.n), n, 3);
+}
+
+HostParticles read_particles(const H5Output& h5, const std::string& pg) {
+  size_t n = 0, rows = 0, cols = 0;
+  const std::vector<long> id = h5.read_longs(pg + "/id", &n);
+  const std::vector<double> radius = h5.read_doubles(pg + "/radius");
+  const std::vector<double> mass = h5.read_doubles(pg + "/mass");
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) throw std::runtime_error(h5.path() + ": " + pg + ": inconsistent particle arrays (" + what + ")");
+  };
+  need(radius.size() == n && mass.size() == n, "radius/mass length");
+  HostParticles p = make_host_particles(static_cast<int>(n));
+  for (size_t i = 0; i < n; ++i) p.id(i) = static_cast<int>(id[i]), p.radius(i) = radius[i], p.mass(i) = mass[i];
+  const char* vecs[] = {"x", "v", "omega", "f", "torque"};
+  decltype(p.x)* dst[] = {&p.x, &p.v, &p.omega, &p.f, &p.torque};
+  for (int k = 0; k < 5; ++k) {
+    const std::vector<double> flat = h5.read_doubles(pg + "/" + vecs[k], &rows, &cols);
+    need(rows == n && cols == 3, std::string(vecs[k]) + " shape");
+    set_rows3(*dst[k], flat, static_cast<int>(n));
+  }
+  return p;
+}
+
+void write_engine_state(H5Output& h5, const std::string& group, const EngineState& s) {
+  const size_t n = static_cast<size_t>(s.particles.n);
+  write_particles(h5, group + "/particles", s.particles);
   h5.set_attribute(group, "step", s.step);
   h5.set_attribute(group, "walls", static_cast<long>(s.walls));
   h5.write(group + "/wall_active", as_longs(s.wall_active), s.wall_active.size());
@@ -63,25 +87,12 @@ void write_engine_state(H5Output& h5, const std::string& group, const EngineStat
 
 EngineState read_engine_state(const H5Output& h5, const std::string& group) {
   EngineState s;
-  const std::string pg = group + "/particles";
-  size_t n = 0, rows = 0, cols = 0;
-  const std::vector<long> id = h5.read_longs(pg + "/id", &n);
-  const std::vector<double> radius = h5.read_doubles(pg + "/radius");
-  const std::vector<double> mass = h5.read_doubles(pg + "/mass");
+  s.particles = read_particles(h5, group + "/particles");
+  const size_t n = static_cast<size_t>(s.particles.n);
+  size_t rows = 0, cols = 0;
   auto need = [&](bool ok, const std::string& what) {
     if (!ok) throw std::runtime_error(h5.path() + ": " + group + ": inconsistent engine state (" + what + ")");
   };
-  need(radius.size() == n && mass.size() == n, "radius/mass length");
-  s.particles = make_host_particles(static_cast<int>(n));
-  HostParticles& p = s.particles;
-  for (size_t i = 0; i < n; ++i) p.id(i) = static_cast<int>(id[i]), p.radius(i) = radius[i], p.mass(i) = mass[i];
-  const char* vecs[] = {"x", "v", "omega", "f", "torque"};
-  decltype(p.x)* dst[] = {&p.x, &p.v, &p.omega, &p.f, &p.torque};
-  for (int k = 0; k < 5; ++k) {
-    const std::vector<double> flat = h5.read_doubles(pg + "/" + vecs[k], &rows, &cols);
-    need(rows == n && cols == 3, std::string(vecs[k]) + " shape");
-    set_rows3(*dst[k], flat, static_cast<int>(n));
-  }
   s.step = h5.attribute_long(group, "step");
   s.walls = static_cast<int>(h5.attribute_long(group, "walls"));
   s.wall_active = as_ints(h5.read_longs(group + "/wall_active"));

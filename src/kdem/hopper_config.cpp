@@ -131,6 +131,7 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
   {
     TableReader t = root.table("output");
     c.snapshots = t.boolean("snapshots", true);
+    c.checkpoint_interval = t.number("checkpoint_interval", Range::non_negative(), 600.0);
     t.finish();
   }
   root.finish();

@@ -54,6 +54,7 @@ struct HopperConfig {
   double wall_exclusion = 2;          // velocity fit: bins closer to a wall are left out
   // [output]
   bool snapshots = true;
+  double checkpoint_interval = 600.0;  // wall-clock seconds between in-replica checkpoints; 0: none
 
   double gravity = 981.0;  // along -y [cm/s^2]
   std::string resolved_toml;

@@ -85,16 +85,20 @@ class ReplicaRunner {
     r_.collection_target_mass = surface_drop_mass(c, g);
   }
 
-  ReplicaResult run() {
-    Kokkos::Timer wall;
+  ReplicaResult run(const ReplicaCheckpoint* resume) {
+    // Phases before the checkpoint's are done; the checkpoint's own phase continues its loop.
+    const Phase from = resume ? resume->phase : Phase::fill;
+    if (resume) restore(*resume);
+    auto enter = [&](Phase p) { return p >= from; };
+    auto resumed = [&](Phase p) { return resume != nullptr && p == from; };
     try {
-      fill();
-      settle();
-      shape();
-      static_collect();
-      startup();
-      reshape();
-      flow_collect();
+      if (enter(Phase::fill)) fill();
+      if (enter(Phase::settle)) settle(resumed(Phase::settle));
+      if (enter(Phase::shape)) shape();
+      if (enter(Phase::static_collect)) static_collect(resumed(Phase::static_collect));
+      if (enter(Phase::startup)) startup(resumed(Phase::startup));
+      if (enter(Phase::reshape)) reshape();
+      if (enter(Phase::flow_collect)) flow_collect(resumed(Phase::flow_collect));
       close();
       r_.complete = true;
     } catch (const Interrupted&) {
@@ -102,7 +106,7 @@ class ReplicaRunner {
       r_.stopped_in = phase_name(phase_);
       if (r_.t_f.size() > 1) analyse();  // the flow series so far is still worth keeping
     }
-    r_.wall_seconds = wall.seconds();
+    r_.wall_seconds = wall_before_ + wall_.seconds();
     if (sim_) book_mass();
     return std::move(r_);
   }
@@ -115,16 +119,8 @@ class ReplicaRunner {
     Rng rng(r_.seed);
     double top = 0.0;
     HostParticles h = fill_hopper(c_, g_, count, rng, top);
-    EngineSettings s;
-    s.box = g_.box(std::max(top, g_.y_exit + g_.height) + 2.0 * c_.diameter, 2.0 * c_.diameter);
-    s.contact = {c_.kn, c_.kt, c_.gamma_n, c_.gamma_t, c_.mu};
-    s.gravity = {0.0, -c_.gravity, 0.0};
-    s.dt = c_.dt;
-    s.skin = c_.skin;
-    s.reorder_every = static_cast<int>(c_.reorder_every);
-    s.pair_kernel = pair_kernel_named(c_.pair_kernel);
-    box_ = s.box;
-    sim_ = std::make_unique<Simulation>(s, to_device(h), g_.make_walls({c_.kn, c_.kt, c_.gamma_n, c_.gamma_t, c_.wall_mu}));
+    box_ = g_.box(std::max(top, g_.y_exit + g_.height) + 2.0 * c_.diameter, 2.0 * c_.diameter);
+    make_engine(h);
     sim_->setup();
     r_.mass.n_inserted = h.n;
     for (int i = 0; i < h.n; ++i) r_.mass.inserted += h.mass(i);
@@ -132,11 +128,11 @@ class ReplicaRunner {
     finish_phase();
   }
 
-  void settle() {
-    begin_phase(Phase::settle);
+  void settle(bool resumed) {
+    if (!resumed) begin_phase(Phase::settle);
     const double m_mean = c_.density * M_PI / 6.0 * std::pow(c_.diameter, 3);
     const double threshold = c_.settle_ke * m_mean * c_.gravity * c_.diameter;
-    const double t0 = sim_->time();
+    const double t0 = r_.phases.back().t_start;
     for (;;) {
       advance(c_.settle_check_every);
       const double t = sim_->time() - t0;
@@ -151,6 +147,7 @@ class ReplicaRunner {
           << " m g d_p, protocol.settle_ke = " << c_.settle_ke << "); raise either";
         fail(m.str());
       }
+      between_intervals();
     }
     r_.settle_time = sim_->time() - t0;
     snapshot("settled");
@@ -175,27 +172,37 @@ class ReplicaRunner {
     finish_phase();
   }
 
-  void static_collect() {
-    begin_phase(Phase::static_collect);
-    start_fields();
-    advance(steps_for(c_.static_time));
+  void static_collect(bool resumed) {
+    if (!resumed) {
+      begin_phase(Phase::static_collect);
+      start_fields();
+    }
+    // In intervals of flow_sample_every steps, so that a checkpoint can fall inside the phase.
+    const long end_step = phase_start_step_ + steps_for(c_.static_time);
+    while (sim_->step_count() < end_step) {
+      advance(std::min(c_.flow_sample_every, end_step - sim_->step_count()));
+      if (sim_->step_count() < end_step) between_intervals();
+    }
     stop_fields(r_.static_fields);
     snapshot("static_end");
     finish_phase();
   }
 
-  void startup() {
-    begin_phase(Phase::startup);
-    sim_->set_wall_active(HopperGeometry::kGate, false);
-    open_time_ = sim_->time();
-    mass_prev_ = mass_above_exit();
-    r_.t_f.push_back(0.0);
-    r_.discharged.push_back(0.0);
+  void startup(bool resumed) {
+    if (!resumed) {
+      begin_phase(Phase::startup);
+      sim_->set_wall_active(HopperGeometry::kGate, false);
+      open_time_ = sim_->time();
+      mass_prev_ = mass_above_exit();
+      r_.t_f.push_back(0.0);
+      r_.discharged.push_back(0.0);
+    }
     const long samples =
         std::max(1L, std::lround(c_.startup_taus * r_.tau_used / (c_.dt * c_.flow_sample_every)));
-    for (long k = 0; k < samples; ++k) {
+    for (long k = static_cast<long>(r_.t_f.size()) - 1; k < samples; ++k) {
       advance(c_.flow_sample_every);
       sample_flow();
+      if (k + 1 < samples) between_intervals();
     }
     finish_phase();
   }
@@ -222,11 +229,13 @@ class ReplicaRunner {
     finish_phase();
   }
 
-  void flow_collect() {
-    begin_phase(Phase::flow_collect);
-    r_.n_collect = sim_->particles().n;
-    start_fields();
-    const double d0 = r_.discharged.back(), t0 = r_.t_f.back();
+  void flow_collect(bool resumed) {
+    if (!resumed) {
+      begin_phase(Phase::flow_collect);
+      r_.n_collect = sim_->particles().n;
+      start_fields();
+    }
+    const double d0 = r_.discharged[r_.reshape_sample], t0 = r_.t_f[r_.reshape_sample];
     for (;;) {
       advance(c_.flow_sample_every);
       sample_flow();
@@ -239,6 +248,7 @@ class ReplicaRunner {
           << r_.discharged.back() - d0 << " of " << r_.collection_target_mass << " g); is the orifice jammed?";
         fail(m.str());
       }
+      between_intervals();
     }
     stop_fields(r_.flowing_fields);
     snapshot("flow_end");
@@ -319,9 +329,9 @@ class ReplicaRunner {
 
   void advance(long steps) {
     for (long k = 0; k < steps; ++k) {
-      if (hooks_.interrupted && hooks_.interrupted()) throw Interrupted{};
       sim_->step();
       ++r_.steps;
+      ++steps_this_run_;
       r_.particle_steps += sim_->particles().n;
       if (sim_->step_count() % c_.remove_every == 0) remove_fallen();
       if (fields_ && (sim_->step_count() - fields_start_step_) % c_.field_sample_every == 0) fields_->sample(*sim_);
@@ -330,11 +340,90 @@ class ReplicaRunner {
         info.replica = r_.replica;
         info.phase = phase_;
         info.sim_time = sim_->time();
-        info.steps_per_second = r_.steps / std::max(timer_.seconds(), 1e-9);
+        info.steps_per_second = steps_this_run_ / std::max(wall_.seconds(), 1e-9);
         info.particles = sim_->particles().n;
         hooks_.progress(info);
       }
     }
+  }
+
+  // The end of a sampling interval inside a looping phase: the only place where the state is
+  // complete (no half-done interval), so checkpoints are taken, and interrupts honoured, here.
+  void between_intervals() {
+    const bool stop = hooks_.interrupted && hooks_.interrupted();
+    if (hooks_.checkpoint && (stop || (hooks_.checkpoint_due && hooks_.checkpoint_due())))
+      hooks_.checkpoint(make_checkpoint());
+    if (stop) throw Interrupted{};
+  }
+
+  ReplicaCheckpoint make_checkpoint() {
+    ReplicaCheckpoint k;
+    k.phase = phase_;
+    k.partial = r_;
+    k.partial.wall_seconds = wall_before_ + wall_.seconds();
+    k.engine = sim_->save_state();
+    k.box = box_;
+    k.phase_start_step = phase_start_step_;
+    k.open_time = open_time_;
+    k.mass_prev = mass_prev_;
+    k.last_ke_ratio = last_ke_ratio_;
+    k.removed_below_mass = removed_below_mass_;
+    k.removed_shaping_mass = removed_shaping_mass_;
+    k.removed_below_n = removed_below_n_;
+    k.removed_shaping_n = removed_shaping_n_;
+    k.fields_active = fields_ != nullptr;
+    if (fields_) {
+      k.fields = fields_->sums();
+      k.fields_start_step = fields_start_step_;
+    }
+    k.snapshots = snapshots_;
+    return k;
+  }
+
+  void restore(const ReplicaCheckpoint& k) {
+    if (k.phase != Phase::settle && k.phase != Phase::static_collect && k.phase != Phase::startup &&
+        k.phase != Phase::flow_collect)
+      throw std::invalid_argument(std::string("a replica checkpoint cannot be taken in phase ") + phase_name(k.phase));
+    if (k.partial.replica != r_.replica || k.partial.seed != r_.seed || k.partial.m_s_used != r_.m_s_used ||
+        k.partial.tau_used != r_.tau_used)
+      throw std::invalid_argument("the replica checkpoint is for another replica, seed or shaping (m_s, tau)");
+    r_ = k.partial;
+    wall_before_ = k.partial.wall_seconds;
+    box_ = k.box;
+    make_engine(k.engine.particles);
+    sim_->restore_state(k.engine);
+    phase_ = k.phase;
+    phase_open_ = true;
+    phase_start_step_ = k.phase_start_step;
+    open_time_ = k.open_time;
+    mass_prev_ = k.mass_prev;
+    last_ke_ratio_ = k.last_ke_ratio;
+    removed_below_mass_ = k.removed_below_mass;
+    removed_shaping_mass_ = k.removed_shaping_mass;
+    removed_below_n_ = k.removed_below_n;
+    removed_shaping_n_ = k.removed_shaping_n;
+    if (k.fields_active) {
+      fields_ = std::make_unique<FieldAccumulator>(grid_);
+      fields_->restore(k.fields);
+      fields_start_step_ = k.fields_start_step;
+    }
+    // The new output has none of this replica's snapshots yet.
+    for (const SnapshotRecord& s : k.snapshots) {
+      if (hooks_.snapshot) hooks_.snapshot(s.label, s.particles, s.time);
+      snapshots_.push_back(s);
+    }
+  }
+
+  void make_engine(const HostParticles& h) {
+    EngineSettings s;
+    s.box = box_;
+    s.contact = {c_.kn, c_.kt, c_.gamma_n, c_.gamma_t, c_.mu};
+    s.gravity = {0.0, -c_.gravity, 0.0};
+    s.dt = c_.dt;
+    s.skin = c_.skin;
+    s.reorder_every = static_cast<int>(c_.reorder_every);
+    s.pair_kernel = pair_kernel_named(c_.pair_kernel);
+    sim_ = std::make_unique<Simulation>(s, to_device(h), g_.make_walls({c_.kn, c_.kt, c_.gamma_n, c_.gamma_t, c_.wall_mu}));
   }
 
   // Particles below the domain leave (discharged); one anywhere else outside the box has escaped
@@ -384,6 +473,7 @@ class ReplicaRunner {
   // --- bookkeeping ---------------------------------------------------------------------------------
   void begin_phase(Phase p) {
     phase_ = p;
+    phase_start_step_ = sim_ ? sim_->step_count() : 0;
     PhaseRecord rec;
     rec.name = phase_name(p);
     rec.t_start = sim_ ? sim_->time() : 0.0;
@@ -405,7 +495,9 @@ class ReplicaRunner {
   }
 
   void snapshot(const std::string& label) {
-    if (hooks_.snapshot) hooks_.snapshot(label, to_host(sim_->particles()), sim_->time());
+    SnapshotRecord s{label, sim_->time(), to_host(sim_->particles())};
+    if (hooks_.snapshot) hooks_.snapshot(s.label, s.particles, s.time);
+    if (hooks_.checkpoint) snapshots_.push_back(std::move(s));  // kept only where a checkpoint may need them
   }
 
   [[noreturn]] void fail(const std::string& message) {
@@ -426,7 +518,11 @@ class ReplicaRunner {
   Box box_{};
   Phase phase_ = Phase::fill;
   bool phase_open_ = false;
-  Kokkos::Timer timer_;
+  Kokkos::Timer wall_;
+  double wall_before_ = 0.0;  // wall time of the replica before a resume [s]
+  long steps_this_run_ = 0;
+  long phase_start_step_ = 0;
+  std::vector<SnapshotRecord> snapshots_;
   double open_time_ = 0.0, mass_prev_ = 0.0, last_ke_ratio_ = 0.0;
   double removed_below_mass_ = 0.0, removed_shaping_mass_ = 0.0;
   long removed_below_n_ = 0, removed_shaping_n_ = 0;
@@ -435,9 +531,9 @@ class ReplicaRunner {
 }  // namespace
 
 ReplicaResult run_replica(const HopperConfig& c, const HopperGeometry& g, const PolarGrid& grid, int replica,
-                          double m_s, double tau, const ProtocolHooks& hooks) {
+                          double m_s, double tau, const ProtocolHooks& hooks, const ReplicaCheckpoint* resume) {
   ReplicaRunner runner(c, g, grid, replica, m_s, tau, hooks);
-  return runner.run();
+  return runner.run(resume);
 }
 
 }  // namespace kdem

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "kdem/box.hpp"
+#include "kdem/engine_state.hpp"
 #include "kdem/flow_fit.hpp"
 #include "kdem/hopper_config.hpp"
 #include "kdem/hopper_geometry.hpp"
@@ -65,6 +67,33 @@ struct ReplicaResult {
   double wall_seconds = 0;
 };
 
+// A particle snapshot the replica has taken (kept so that a resumed replica writes them again).
+struct SnapshotRecord {
+  std::string label;
+  double time = 0;  // [s]
+  HostParticles particles;
+};
+
+// A replica stopped between two sampling intervals of a phase that loops (settle, static_collect,
+// startup, flow_collect), with everything needed to continue it bitwise: the engine (particles,
+// pair and wall history, neighbour-list reference state, step), the phase and its counters, the
+// mass-flow series, the field sums (finished and in progress), and the snapshots taken so far.
+// No random numbers are drawn after the fill, so there is no generator state to keep.
+struct ReplicaCheckpoint {
+  Phase phase = Phase::settle;
+  ReplicaResult partial;  // the replica so far; its last phase record is the open phase
+  EngineState engine;
+  Box box{};
+  long phase_start_step = 0;
+  double open_time = 0, mass_prev = 0, last_ke_ratio = 0;
+  double removed_below_mass = 0, removed_shaping_mass = 0;
+  long removed_below_n = 0, removed_shaping_n = 0;
+  bool fields_active = false;
+  FieldSums fields;  // the collection window in progress, when fields_active
+  long fields_start_step = 0;
+  std::vector<SnapshotRecord> snapshots;
+};
+
 struct ProgressInfo {
   int replica = 0, replicas = 1;
   Phase phase = Phase::fill;
@@ -78,13 +107,21 @@ struct ProtocolHooks {
   std::function<void(const ProgressInfo&)> progress;  // called about every 1000 steps
   std::function<bool()> interrupted;                  // true: stop at the next step boundary
   std::function<void(const std::string&)> warning;
+  // Between two sampling intervals: when checkpoint_due() says so, or when an interrupt stops the
+  // run, checkpoint() receives the state to store (an interrupt is honoured there, at most one
+  // sampling interval after it arrives, so that the checkpoint it leaves can be resumed).
+  std::function<bool()> checkpoint_due;
+  std::function<void(const ReplicaCheckpoint&)> checkpoint;
 };
 
 // m_s [g/s] and tau [s] set the shaping radius r_s. Throws std::runtime_error when a phase misses
 // its criterion within its time limit (the result so far is in `partial`).
 // `grid` is the field grid (unused when [fields].enabled is false).
+// With `resume`, the replica continues from that checkpoint (taken by a run with the same config,
+// replica, m_s and tau) and ends exactly as the run that saved it would have.
 ReplicaResult run_replica(const HopperConfig& c, const HopperGeometry& g, const PolarGrid& grid, int replica,
-                          double m_s, double tau, const ProtocolHooks& hooks);
+                          double m_s, double tau, const ProtocolHooks& hooks,
+                          const ReplicaCheckpoint* resume = nullptr);
 
 // r_s = sqrt(r_d^2 + 5 tau m_s / (theta_w b rho_p phi)) (§4 step 2).
 double shaping_radius(const HopperConfig& c, const HopperGeometry& g, double m_s, double tau);

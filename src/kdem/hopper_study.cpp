@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <memory>
 #include <sstream>
 
 #include "kdem/config_reader.hpp"
@@ -15,6 +16,7 @@
 #include "kdem/hopper_geometry.hpp"
 #include "kdem/hopper_protocol.hpp"
 #include "kdem/interrupt.hpp"
+#include "kdem/replica_checkpoint.hpp"
 #include "kdem/runner.hpp"
 #include "kdem/version.hpp"
 #include "kdem/xdmf.hpp"
@@ -262,6 +264,26 @@ void write_checkpoint(H5Output& h5, const std::string& h5_path, const std::strin
   fs::rename(partial, checkpoint_path);
 }
 
+// The state of the replica in progress, written beside the output (temporary file, then rename):
+// with the per-replica checkpoint it lets --resume continue that replica bitwise. It names its
+// replica; a state whose replica is already complete in the per-replica checkpoint is stale.
+void write_state_file(const std::string& path, const HopperConfig& c, int replica, double m_s, double tau,
+                      const ReplicaCheckpoint& k) {
+  const std::string partial = path + ".partial";
+  {
+    H5Output h5(partial);
+    h5.write_text("/config", c.resolved_toml);
+    h5.set_attribute("/", "kdem_version", std::string(kVersion));
+    h5.set_attribute("/", "git_hash", std::string(kGitHash));
+    h5.set_attribute("/", "replica", static_cast<long>(replica));
+    h5.set_attribute("/", "m_s_gps", m_s);
+    h5.set_attribute("/", "tau_s", tau);
+    write_replica_checkpoint(h5, "/replica", k);
+    h5.flush();
+  }
+  fs::rename(partial, path);
+}
+
 std::string format_eta(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
   const long s = std::lround(seconds);
@@ -288,26 +310,44 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
   const Scales sc = dimensionless_scales(c);
   const std::string h5_path = (fs::path(o.out_dir) / "hopper.h5").string();
   const std::string xmf_path = (fs::path(o.out_dir) / "hopper.xmf").string();
+  // Two checkpoints: the output as it was after the last complete replica, and the state of the
+  // replica in progress (every [output].checkpoint_interval seconds, and on an interrupt).
   const std::string checkpoint_path = (fs::path(o.out_dir) / ".hopper.checkpoint.h5").string();
+  const std::string state_path = (fs::path(o.out_dir) / ".hopper.state.h5").string();
   int first_replica = 0;
+  const bool have_replicas = o.resume && fs::exists(checkpoint_path);
+  const bool have_state = o.resume && fs::exists(state_path);
   if (o.resume) {
-    if (!fs::exists(checkpoint_path))
+    if (!have_replicas && !have_state)
       throw ConfigError("config error: --resume: no checkpoint in '" + o.out_dir +
-                        "' (none is written before the first replica completes); run without --resume");
-    {
-      const H5Output ck(checkpoint_path, H5Mode::read);
+                        "' (the first is written after output.checkpoint_interval seconds or the first replica); "
+                        "run without --resume");
+    for (const std::string& path : {checkpoint_path, state_path}) {
+      if (!fs::exists(path)) continue;
+      const H5Output ck(path, H5Mode::read);
       if (ck.read_text("/config") != c.resolved_toml)
         throw ConfigError("config error: --resume: '" + o.out_dir +
                           "' was run with a different configuration; resume with the config in its "
                           "config.resolved.toml, or choose another --out");
     }
-    fs::copy_file(checkpoint_path, h5_path, fs::copy_options::overwrite_existing);
+    if (have_replicas) fs::copy_file(checkpoint_path, h5_path, fs::copy_options::overwrite_existing);
   }
-  H5Output h5 = o.resume ? H5Output(h5_path, H5Mode::append) : H5Output(h5_path);
-  if (o.resume)
+  H5Output h5 = have_replicas ? H5Output(h5_path, H5Mode::append) : H5Output(h5_path);
+  if (have_replicas)
     while (first_replica < c.replicas && h5.exists(replica_group(first_replica)) &&
            h5.attribute_long(replica_group(first_replica), "complete") == 1)
       ++first_replica;
+  // The replica in progress, if the state file is for the first one not complete.
+  std::unique_ptr<ReplicaCheckpoint> resume_state;
+  double resume_m_s = 0.0, resume_tau = 0.0;
+  if (have_state) {
+    const H5Output st(state_path, H5Mode::read);
+    if (st.attribute_long("/", "replica") == first_replica) {
+      resume_state = std::make_unique<ReplicaCheckpoint>(read_replica_checkpoint(st, "/replica"));
+      resume_m_s = st.attribute_double("/", "m_s_gps");
+      resume_tau = st.attribute_double("/", "tau_s");
+    }
+  }
   h5.write_text("/config", c.resolved_toml);
   h5.write_text("/provenance", provenance_json());
   h5.set_attribute("/", "kdem_version", std::string(kVersion));
@@ -349,16 +389,36 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
     result.steps += r.steps;
     done.push_back(std::move(r));
   }
-  if (o.resume && o.progress)
-    std::fprintf(stderr, "resuming: %d of %ld replicas complete in the checkpoint\n", first_replica, c.replicas);
+  if (o.resume && o.progress) {
+    std::fprintf(stderr, "resuming: %d of %ld replicas complete in the checkpoint", first_replica, c.replicas);
+    if (resume_state)
+      std::fprintf(stderr, "; replica %d continues in %s at t = %.4f s", first_replica + 1,
+                   phase_name(resume_state->phase), resume_state->engine.step * c.dt);
+    std::fprintf(stderr, "\n");
+  }
+  if (resume_state && (resume_m_s != m_s || resume_tau != tau))
+    throw std::runtime_error("--resume: the replica state in '" + o.out_dir +
+                             "' was shaped with other m_s, tau than this run derives; the checkpoints are inconsistent");
+  Kokkos::Timer since_checkpoint;
 
   auto planned_time = [&](double settle) {
     return settle + c.static_time + c.startup_taus * tau + surface_drop_mass(c, g) / m_s;
   };
 
   for (int k = first_replica; k < c.replicas && !result.interrupted; ++k) {
+    if (interrupt_requested()) {  // arrived as the last replica finished: nothing to checkpoint
+      result.interrupted = true;
+      break;
+    }
     ProtocolHooks hooks;
     hooks.interrupted = [] { return interrupt_requested(); };
+    hooks.checkpoint_due = [&] {
+      return c.checkpoint_interval > 0.0 && since_checkpoint.seconds() >= c.checkpoint_interval;
+    };
+    hooks.checkpoint = [&, k](const ReplicaCheckpoint& state) {
+      write_state_file(state_path, c, k, m_s, tau, state);
+      since_checkpoint.reset();
+    };
     hooks.warning = [](const std::string& w) { std::fprintf(stderr, "\nwarning: %s\n", w.c_str()); };
     if (c.snapshots)
       hooks.snapshot = [&, k](const std::string& label, const HostParticles& p, double t) { snaps.write(k, label, p, t); };
@@ -376,7 +436,7 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
       };
     ReplicaResult r;
     try {
-      r = run_replica(c, g, grid, k, m_s, tau, hooks);
+      r = run_replica(c, g, grid, k, m_s, tau, hooks, k == first_replica ? resume_state.get() : nullptr);
     } catch (ReplicaFailure& failure) {
       write_replica(h5, failure.partial, sc, grid.bins());
       h5.set_attribute("/", "error", std::string(failure.what()));
@@ -386,7 +446,11 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
     }
     write_replica(h5, r, sc, grid.bins());
     h5.flush();
-    if (r.complete) write_checkpoint(h5, h5_path, checkpoint_path);
+    if (r.complete) {
+      write_checkpoint(h5, h5_path, checkpoint_path);
+      fs::remove(state_path, ec);  // stale now: its replica is complete in the checkpoint
+      since_checkpoint.reset();
+    }
     result.interrupted = !r.complete;
     if (r.complete) {
       settle_estimate = r.settle_time;

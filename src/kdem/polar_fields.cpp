@@ -56,6 +56,18 @@ const FieldSums& FieldAccumulator::sums() {
   return sums_;
 }
 
+void FieldAccumulator::restore(const FieldSums& saved) {
+  const size_t expected = static_cast<size_t>(grid_.bins()) * kFieldQuantities;
+  if (saved.sums.size() != expected)
+    throw std::invalid_argument("field sums to restore hold " + std::to_string(saved.sums.size()) + " values, " +
+                                std::to_string(expected) + " expected for this grid");
+  auto h = Kokkos::create_mirror_view(acc_);
+  for (int b = 0; b < grid_.bins(); ++b)
+    for (int q = 0; q < kFieldQuantities; ++q) h(b, q) = saved.sums[static_cast<size_t>(b) * kFieldQuantities + q];
+  Kokkos::deep_copy(acc_, h);
+  samples_ = saved.samples;
+}
+
 void FieldAccumulator::sample(Simulation& sim) {
   const int n = sim.particles().n;
   if (static_cast<int>(W_.extent(0)) != n) W_ = VirialView("field_virial", n);

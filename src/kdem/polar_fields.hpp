@@ -42,6 +42,9 @@ class FieldAccumulator {
   void sample(const Particles& p, const VirialView& W);
   // The sums so far, copied to the host.
   const FieldSums& sums();
+  // Continues from sums a checkpoint saved (sums() of an accumulator on the same grid): the sums
+  // then grow exactly as they would have in the run that saved them.
+  void restore(const FieldSums& saved);
 
  private:
   PolarGrid grid_;

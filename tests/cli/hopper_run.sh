@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end: `kdem run` on a tiny hopper writes hopper.h5 (complete), hopper.xmf and summary.json
-# with the documented keys, bitwise the same with 1 and 2 threads and after SIGKILL + --resume; Ctrl-C (SIGINT) ends a run with exit 130 and an output marked incomplete.
+# with the documented keys, bitwise the same with 1 and 2 threads; Ctrl-C (SIGINT) ends a run with exit 130,
+# an output marked incomplete and a checkpoint; --resume after SIGINT, after SIGKILL between replicas and
+# after SIGKILLs at random moments inside replicas gives bitwise the uninterrupted study.
 # Usage: hopper_run.sh KDEM CONFIG WORKDIR
 set -euo pipefail
 kdem=$1 config=$2 work=$3
@@ -105,9 +107,14 @@ with h5py.File(os.path.join(d, "hopper.h5"), "r") as f:
     assert f["replicas/replica_000"].attrs["complete"] == 0
 print("interrupted output ok")
 PY
-# No replica finished before the interrupt: nothing to resume from, a clear bad-input error.
+# The interrupt left a checkpoint of the replica in progress: --resume finishes the study, bitwise
+# the uninterrupted one (compared below with the other resumed runs).
+[ -s "$work/interrupted/.hopper.state.h5" ] || { echo "SIGINT left no replica state to resume"; exit 1; }
+"$kdem" run "$config" --out "$work/interrupted" --quiet --threads 2 --resume
+# Nothing to resume from in an empty directory: a clear bad-input error.
+mkdir -p "$work/empty"
 set +e
-"$kdem" run "$config" --out "$work/interrupted" --quiet --resume 2>"$work/resume_err.txt"; rc=$?
+"$kdem" run "$config" --out "$work/empty" --quiet --resume 2>"$work/resume_err.txt"; rc=$?
 set -e
 [ "$rc" -eq 2 ] && grep -q "no checkpoint" "$work/resume_err.txt" || { echo "resume without checkpoint: rc $rc"; exit 1; }
 
@@ -122,30 +129,60 @@ done
 kill -9 "$pid" 2>/dev/null || true
 wait "$pid" 2>/dev/null || true
 "$kdem" run "$config" --out "$work/killed" --quiet --threads 2 --resume
+
+# SIGKILL at random moments inside replicas, with checkpoints every 0.25 s of wall time: each
+# restart resumes from the last state (or starts afresh if none was written yet); the study that
+# finally completes is bitwise the uninterrupted one.
+often="$work/often.toml"
+cp "$config" "$often"
+printf '\n[output]\ncheckpoint_interval = 0.25\n' >> "$often"
+RANDOM=${KDEM_KILL_SEED:-2026}
+kills=0
+for attempt in 1 2 3 4; do
+  resume=()
+  [ -e "$work/random/.hopper.checkpoint.h5" ] || [ -e "$work/random/.hopper.state.h5" ] && resume=(--resume)
+  "$kdem" run "$often" --out "$work/random" --quiet --threads 2 "${resume[@]}" &
+  pid=$!
+  delay=$(( 800 + RANDOM % 2500 ))
+  sleep "$(printf '%d.%03d' $((delay / 1000)) $((delay % 1000)))"
+  if kill -9 "$pid" 2>/dev/null; then kills=$((kills + 1)); echo "SIGKILL after ${delay} ms (run ${attempt}${resume:+, resumed})"; fi
+  wait "$pid" 2>/dev/null || true
+done
+[ "$kills" -ge 3 ] || { echo "only $kills of 4 runs were killed before finishing: the test did not interrupt"; exit 1; }
+resume=()
+[ -e "$work/random/.hopper.checkpoint.h5" ] || [ -e "$work/random/.hopper.state.h5" ] && resume=(--resume)
+"$kdem" run "$often" --out "$work/random" --quiet --threads 2 "${resume[@]}"
+
 "$py" - "$work" <<'PY'
 import json, sys, os
 w = sys.argv[1]
 a = json.load(open(os.path.join(w, "full", "summary.json")))
-b = json.load(open(os.path.join(w, "killed", "summary.json")))
-assert b["complete"] is True and b["replicas"] == 2, b
-for ra, rb in zip(a["per_replica"], b["per_replica"]):
-    for k in ["m_dot_gps", "m_dot_gps_se", "m_s_fit_gps", "tau_fit_s", "n_particles_collect"]:
-        assert ra[k] == rb[k], (k, ra[k], rb[k])
-assert a["m_dot_dimless"] == b["m_dot_dimless"] and a["m_dot_dimless_se"] == b["m_dot_dimless_se"]
+for run in ["killed", "interrupted", "random"]:
+    b = json.load(open(os.path.join(w, run, "summary.json")))
+    assert b["complete"] is True and b["replicas"] == 2, (run, b)
+    for ra, rb in zip(a["per_replica"], b["per_replica"]):
+        for k in ["m_dot_gps", "m_dot_gps_se", "m_s_fit_gps", "tau_fit_s", "n_particles_collect", "settle_time_s"]:
+            assert ra[k] == rb[k], (run, k, ra[k], rb[k])
+    assert a["m_dot_dimless"] == b["m_dot_dimless"] and a["m_dot_dimless_se"] == b["m_dot_dimless_se"], run
+    xmf = open(os.path.join(w, run, "hopper.xmf")).read()
+    assert xmf.count("Polyvertex") == 12, (run, xmf.count("Polyvertex"))
 try:
     import h5py, numpy as np
 except ImportError:
     sys.exit(0)
-with h5py.File(os.path.join(w, "full", "hopper.h5"), "r") as fa, h5py.File(os.path.join(w, "killed", "hopper.h5"), "r") as fb:
-    for k in range(2):
-        g = f"replicas/replica_{k:03d}"
-        for d in ["mass_flow/discharged_g", "fields/flowing/sums", "fields/static/sums"]:
-            assert np.array_equal(fa[f"{g}/{d}"][()], fb[f"{g}/{d}"][()]), f"{g}/{d} differs after resume"
-        last = sorted(fa[f"snapshots/replica_{k:03d}"])[-1]
-        q = f"snapshots/replica_{k:03d}/{last}/position"
-        assert np.array_equal(fa[q][()], fb[q][()]), q
-    assert fb.attrs["complete"] == 1
-xmf = open(os.path.join(w, "killed", "hopper.xmf")).read()
-assert xmf.count("Polyvertex") == 12, xmf.count("Polyvertex")
-print("resume after SIGKILL ok")
+with h5py.File(os.path.join(w, "full", "hopper.h5"), "r") as fa:
+    for run in ["killed", "interrupted", "random"]:
+        with h5py.File(os.path.join(w, run, "hopper.h5"), "r") as fb:
+            assert fb.attrs["complete"] == 1, run
+            for k in range(2):
+                g = f"replicas/replica_{k:03d}"
+                for d in ["mass_flow/t_f_s", "mass_flow/discharged_g", "fields/flowing/sums", "fields/static/sums",
+                          "phases/t_end_s", "phases/particles_end", "phases/mass_end_g"]:
+                    assert np.array_equal(fa[f"{g}/{d}"][()], fb[f"{g}/{d}"][()]), f"{run}: {g}/{d} differs after resume"
+                sa, sb = fa[f"snapshots/replica_{k:03d}"], fb[f"snapshots/replica_{k:03d}"]
+                assert sorted(sa) == sorted(sb), (run, sorted(sa), sorted(sb))
+                for name in sa:
+                    for q in ["position", "velocity", "angular_velocity", "id"]:
+                        assert np.array_equal(sa[name][q][()], sb[name][q][()]), f"{run}: snapshot {name}/{q} differs"
+print("resume after SIGINT, after SIGKILL between replicas and after random SIGKILLs inside replicas: bitwise ok")
 PY
