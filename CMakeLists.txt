@@ -59,6 +59,7 @@ enable_language(C)  # FindHDF5 test-compiles its C component with the C compiler
 find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(kdem_core
   src/kdem/config_reader.cpp
+  src/kdem/toml_writer.cpp
   src/kdem/h5_output.cpp
   src/kdem/xdmf.cpp
   src/kdem/scene_config.cpp

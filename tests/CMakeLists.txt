@@ -45,3 +45,10 @@ add_test(NAME hopper_run
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hopper_run.sh $<TARGET_FILE:kdem>
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/hopper_tiny.toml ${CMAKE_CURRENT_BINARY_DIR}/hopper_run)
 set_tests_properties(hopper_run PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+
+# Opt-in (-DKDEM_FUZZ=ON; needs clang, which scripts/fuzz-config installs from Debian if missing):
+# libFuzzer on the config loader for a bounded number of inputs.
+option(KDEM_FUZZ "Register the config-loader fuzzer (scripts/fuzz-config) as the ctest fuzz_config" OFF)
+if(KDEM_FUZZ)
+  add_test(NAME fuzz_config COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz-config 100000 ${CMAKE_BINARY_DIR}/fuzz)
+endif()

@@ -8,6 +8,7 @@
 #include "kdem/config_reader.hpp"
 #include "kdem/hopper_config.hpp"
 #include "kdem/scene_config.hpp"
+#include "fuzz/load_config_text.hpp"
 
 using namespace kdem;
 
@@ -114,4 +115,60 @@ TEST_CASE("malformed configs give messages naming the key, the value and the all
     ++checked;
   }
   CHECK(checked >= 30);
+}
+
+TEST_CASE("the resolved config reads back as itself, every float to the last bit", "[config]") {
+  for (const char* scene : {"box", "hopper"}) {
+    const std::string text = base(scene);
+    const std::string once = std::string(scene) == "box" ? parse_scene_config(text, "a.toml").resolved_toml
+                                                         : parse_hopper_config(text, "a.toml").resolved_toml;
+    const std::string twice = std::string(scene) == "box" ? parse_scene_config(once, "b.toml").resolved_toml
+                                                          : parse_hopper_config(once, "b.toml").resolved_toml;
+    INFO(once);
+    CHECK(once == twice);
+  }
+  // Values that need all 17 digits, tiny and huge magnitudes, and the TOML forms of special values.
+  toml::table t;
+  t.insert("third", 1.0 / 3.0);
+  t.insert("tiny", 1e-300);
+  t.insert("dt", 1e-6);
+  t.insert("whole", 2.0);
+  t.insert("neg", -0.1);
+  t.insert("name", "a \"quoted\"\\ text\n");
+  toml::table sub;
+  sub.insert("xs", toml::array{0.1, -981.0, 3e22});
+  t.insert("sub", sub);
+  const std::string text = to_toml_string(t);
+  INFO(text);
+  const auto back = parse_toml(text, "round.toml");
+  CHECK(back->get("third")->value<double>().value() == 1.0 / 3.0);
+  CHECK(back->get("tiny")->value<double>().value() == 1e-300);
+  CHECK(back->get("dt")->value<double>().value() == 1e-6);
+  CHECK(back->get("whole")->is_floating_point());
+  CHECK(back->get("neg")->value<double>().value() == -0.1);
+  CHECK(back->get("name")->value<std::string>().value() == "a \"quoted\"\\ text\n");
+  const auto* xs = back->get("sub")->as_table()->get("xs")->as_array();
+  REQUIRE(xs);
+  CHECK(xs->get(2)->value<double>().value() == 3e22);
+  CHECK(to_toml_string(*back) == text);
+}
+
+// Inputs the config fuzzer (tests/fuzz/, scripts/fuzz-config) found to reach undefined behaviour
+// or an assertion inside toml++ 3.3, kept as regressions: each must come back as a ConfigError (or
+// load), never as another exception or a sanitizer report (scripts/test-sanitizers).
+TEST_CASE("inputs the config fuzzer found are ConfigErrors", "[config][fuzz]") {
+  const std::string dir = std::string(KDEM_TEST_DATA) + "/../fuzz/regressions/";
+  auto outcome = [&](const std::string& file) -> std::string {
+    try {
+      test::load_config_text(read_config_file(dir + file), file);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  CHECK_THAT(outcome("degree_sign.toml"), Catch::Contains("degree_sign.toml:3:") && Catch::Contains("non-ASCII"));
+  CHECK_THAT(outcome("non_ascii_value.toml"), Catch::Contains("non-ASCII"));
+  CHECK_THAT(outcome("table_header_dot.toml"), Catch::Contains("TOML syntax"));
+  // Non-ASCII in comments and strings stays legal.
+  CHECK_THAT(outcome("non_ascii_comment.toml"), !Catch::Contains("non-ASCII"));
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <toml++/toml.h>
 
@@ -295,7 +296,70 @@ void TableReader::finish() const {
   }
 }
 
+namespace {
+
+// Non-ASCII characters are legal TOML only inside strings and comments. Elsewhere toml++ 3.3 (the
+// Debian package) classifies them with a whitespace test that reaches __builtin_unreachable for
+// many code points (e.g. U+00B0 in `wall_angle = 30°`): undefined behaviour, found by the config
+// fuzzer. So they are refused here, before toml++ sees them, with their position.
+void check_ascii_outside_strings(const std::string& text, const std::string& source_name) {
+  enum class State { normal, comment, basic, literal, multi_basic, multi_literal } state = State::normal;
+  int line = 1, column = 1;
+  auto starts = [&](size_t i, const char* token) { return text.compare(i, std::strlen(token), token) == 0; };
+  const char* triple_double = "\"\"\"";
+  const char* triple_single = "'''";
+  for (size_t i = 0; i < text.size(); ++i, ++column) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      ++line;
+      column = 0;
+      if (state == State::comment || state == State::basic || state == State::literal) state = State::normal;
+      continue;
+    }
+    switch (state) {
+      case State::normal:
+        if (c == '#') {
+          state = State::comment;
+        } else if (starts(i, triple_double)) {
+          state = State::multi_basic, i += 2, column += 2;
+        } else if (starts(i, triple_single)) {
+          state = State::multi_literal, i += 2, column += 2;
+        } else if (c == '"') {
+          state = State::basic;
+        } else if (c == '\'') {
+          state = State::literal;
+        } else if (c >= 0x80) {
+          std::ostringstream s;
+          s << "config error: " << source_name << ":" << line << ":" << column
+            << ": a non-ASCII character outside a string or comment (byte 0x" << std::hex << static_cast<int>(c)
+            << "); keys and values are ASCII: write units and symbols in a comment";
+          throw ConfigError(s.str());
+        }
+        break;
+      case State::comment:
+        break;
+      case State::basic:
+        if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') ++i, ++column;
+        else if (c == '"') state = State::normal;
+        break;
+      case State::literal:
+        if (c == '\'') state = State::normal;
+        break;
+      case State::multi_basic:
+        if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') ++i, ++column;
+        else if (starts(i, triple_double)) state = State::normal, i += 2, column += 2;
+        break;
+      case State::multi_literal:
+        if (starts(i, triple_single)) state = State::normal, i += 2, column += 2;
+        break;
+    }
+  }
+}
+
+}  // namespace
+
 std::unique_ptr<toml::table> parse_toml(const std::string& text, const std::string& source_name) {
+  check_ascii_outside_strings(text, source_name);
   try {
     return std::make_unique<toml::table>(toml::parse(text, source_name));
   } catch (const toml::parse_error& e) {
@@ -304,12 +368,6 @@ std::unique_ptr<toml::table> parse_toml(const std::string& text, const std::stri
       << ": TOML syntax: " << e.description();
     throw ConfigError(s.str());
   }
-}
-
-std::string to_toml_string(const toml::table& t) {
-  std::ostringstream s;
-  s << t << "\n";
-  return s.str();
 }
 
 }  // namespace kdem

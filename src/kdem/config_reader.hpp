@@ -12,6 +12,8 @@
 
 #include <toml++/toml.h>
 
+#include "kdem/toml_writer.hpp"
+
 namespace kdem {
 
 // Bad input: the app maps it to exit status 2.
@@ -70,7 +72,6 @@ class TableReader {
 
 // Parses TOML text; syntax errors become ConfigError with the source position.
 std::unique_ptr<toml::table> parse_toml(const std::string& text, const std::string& source_name);
-std::string to_toml_string(const toml::table& t);
 std::string nearest_key(const std::string& key, const std::vector<std::string>& known);
 
 }  // namespace kdem
