@@ -15,7 +15,8 @@ add_executable(kdem_tests
   test_lammps_parity.cpp
   test_engine_features.cpp
   test_engine_state.cpp
-  test_lammps_hopper_parity.cpp)
+  test_lammps_hopper_parity.cpp
+  test_stability.cpp)
 target_include_directories(kdem_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kdem_tests PRIVATE kdem_core)
 target_link_libraries(kdem_tests PRIVATE HDF5::HDF5)  # test_h5_output reads files back with the C API

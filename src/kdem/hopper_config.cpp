@@ -39,6 +39,8 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
     c.dt = t.number("dt", Range::positive(), 1e-6);
     c.seed = static_cast<uint64_t>(t.integer("seed", Range::non_negative(), 1));
     c.replicas = t.integer("replicas", Range::closed(1, 10000), 1);
+    c.health_every = t.integer("health_every", Range::non_negative(), 100);
+    c.max_overlap = t.number("max_overlap", {0.0, 1.0, true, false}, 0.1);
     t.finish();
   }
   {

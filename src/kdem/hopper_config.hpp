@@ -12,6 +12,8 @@ struct HopperConfig {
   // [run]
   double dt = 1e-6;
   uint64_t seed = 1;
+  long health_every = 100;   // steps between stability checks (0: none)
+  double max_overlap = 0.1;  // overlap / smaller radius taken for a blown-up step
   long replicas = 1;
   // [hopper]
   double orifice_width = 0.8;  // D [cm]

@@ -271,7 +271,20 @@ class ReplicaRunner {
     r_.steady = steady_rate(r_.t_f, r_.discharged, r_.reshape_sample, r_.end_sample, 5);
   }
 
+  // Checked before anything is recorded, so no state from a blown-up step reaches the output.
+  void require_healthy() {
+    try {
+      sim_->check_health();
+    } catch (const InstabilityError& e) {
+      unstable(e);
+    }
+  }
+  [[noreturn]] void unstable(const InstabilityError& e) {
+    fail("replica " + std::to_string(r_.replica) + " in phase " + phase_name(phase_) + ": " + e.what());
+  }
+
   void sample_flow() {
+    require_healthy();
     const double m = mass_above_exit();
     r_.t_f.push_back(sim_->time() - open_time_);
     r_.discharged.push_back(r_.discharged.back() + (mass_prev_ - m));
@@ -329,7 +342,11 @@ class ReplicaRunner {
 
   void advance(long steps) {
     for (long k = 0; k < steps; ++k) {
-      sim_->step();
+      try {
+        sim_->step();
+      } catch (const InstabilityError& e) {
+        unstable(e);
+      }
       ++r_.steps;
       ++steps_this_run_;
       r_.particle_steps += sim_->particles().n;
@@ -423,6 +440,8 @@ class ReplicaRunner {
     s.skin = c_.skin;
     s.reorder_every = static_cast<int>(c_.reorder_every);
     s.pair_kernel = pair_kernel_named(c_.pair_kernel);
+    s.health_every = static_cast<int>(c_.health_every);
+    s.max_overlap = c_.max_overlap;
     sim_ = std::make_unique<Simulation>(s, to_device(h), g_.make_walls({c_.kn, c_.kt, c_.gamma_n, c_.gamma_t, c_.wall_mu}));
   }
 
@@ -495,6 +514,7 @@ class ReplicaRunner {
   }
 
   void snapshot(const std::string& label) {
+    require_healthy();
     SnapshotRecord s{label, sim_->time(), to_host(sim_->particles())};
     if (hooks_.snapshot) hooks_.snapshot(s.label, s.particles, s.time);
     if (hooks_.checkpoint) snapshots_.push_back(std::move(s));  // kept only where a checkpoint may need them

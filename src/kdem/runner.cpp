@@ -116,6 +116,7 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
     const bool do_thermo = k % c.thermo_every == 0 || k == c.steps;
     const bool do_snap = c.snapshot_every > 0 && k % c.snapshot_every == 0;
     if (do_thermo || do_snap) {
+      sim.check_health();  // nothing from a blown-up step is written
       HostParticles h = to_host(sim.particles());
       if (do_thermo) log_thermo(h);
       if (do_snap) {
@@ -138,6 +139,7 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
   r.steps = c.steps;
   r.particles = sim.particles().n;
   r.particle_steps_per_second = r.wall_seconds > 0 ? double(c.steps) * r.particles / r.wall_seconds : 0.0;
+  sim.check_health();
   snapshot(to_host(sim.particles()), "particles_final.csv");
   std::ofstream j(fs::path(o.out_dir) / "run.json");
   j << "{\"steps\": " << r.steps << ", \"particles\": " << r.particles << ", \"wall_seconds\": " << r.wall_seconds

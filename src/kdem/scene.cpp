@@ -23,6 +23,8 @@ EngineSettings engine_settings(const SceneConfig& c) {
   s.skin = c.skin;
   s.reorder_every = static_cast<int>(c.reorder_every);
   s.pair_kernel = pair_kernel_named(c.pair_kernel);
+  s.health_every = static_cast<int>(c.health_every);
+  s.max_overlap = c.max_overlap;
   return s;
 }
 

@@ -68,6 +68,8 @@ SceneConfig parse_scene_config(const std::string& text, const std::string& sourc
     c.thermo_every = t.integer("thermo_every", Range::positive(), 1000);
     c.snapshot_every = t.integer("snapshot_every", Range::non_negative(), 0);
     c.seed = static_cast<uint64_t>(t.integer("seed", Range::non_negative(), 1));
+    c.health_every = t.integer("health_every", Range::non_negative(), 100);
+    c.max_overlap = t.number("max_overlap", {0.0, 1.0, true, false}, 0.1);
     t.finish();
   }
   {

@@ -27,6 +27,8 @@ struct SceneConfig {
   long thermo_every = 1000;
   long snapshot_every = 0;
   uint64_t seed = 1;
+  long health_every = 100;   // steps between stability checks (0: none)
+  double max_overlap = 0.1;  // overlap / smaller radius taken for a blown-up step
   // [domain]
   std::array<double, 3> lo{}, hi{};
   std::array<bool, 3> periodic{};

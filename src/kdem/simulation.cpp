@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "kdem/health.hpp"
 #include "kdem/integrate.hpp"
 #include "kdem/pair_forces.hpp"
 #include "kdem/particle_ops.hpp"
@@ -230,6 +231,7 @@ void Simulation::step() {
     times_.integrate += timer.seconds();
   }
   ++step_;
+  if (s_.health_every > 0 && step_ % s_.health_every == 0) check_health();
 }
 
 void Simulation::run(long steps) {
@@ -433,6 +435,89 @@ void Simulation::restore_state(const EngineState& s) {
   list_.builds = s.builds;
   list_.grow_events = s.grow_events;
   wall_candidates_stale_ = true;
+}
+
+}  // namespace kdem
+
+namespace kdem {
+
+namespace {
+
+std::string vec_text(double x, double y, double z) {
+  std::ostringstream s;
+  s << "(" << x << ", " << y << ", " << z << ")";
+  return s.str();
+}
+
+}  // namespace
+
+void Simulation::check_health() {
+  if (any_wall_active_) refresh_wall_candidates();
+  const HealthScan h = scan_health(p_, s_.box, list_, walls_, static_cast<int>(walls_host_.size()), wall_candidates_);
+  const bool overlap = h.pair_overlap > s_.max_overlap || h.wall_overlap > s_.max_overlap;
+  if (h.nonfinite < 0 && h.outside < 0 && !overlap) return;
+
+  const HostParticles p = to_host(p_);
+  // The stiffness scale for the suggestion: the collision time of the lightest pair.
+  double m_min = 0.0;
+  for (int i = 0; i < p.n; ++i) m_min = (i == 0 || p.mass(i) < m_min) ? p.mass(i) : m_min;
+  const double meff = 0.5 * m_min;
+  const double w0sq = s_.contact.kn / meff - 0.25 * s_.contact.gamma_n * s_.contact.gamma_n;
+  std::ostringstream advice;
+  advice << "; the step is unstable: lower [run].dt (now " << s_.dt << " s";
+  if (w0sq > 0.0) {
+    const double t_c = M_PI / std::sqrt(w0sq);
+    advice << ", " << s_.dt / t_c << " of the lightest pair's collision time " << t_c << " s; 1/50 is safe";
+  }
+  advice << ") or [contact].kn, or insert the particles without large overlaps";
+
+  std::ostringstream m;
+  m << "unstable run at step " << step_ << " (t = " << time() << " s): ";
+  if (h.nonfinite >= 0) {
+    const int i = h.nonfinite;
+    m << "particle id " << p.id(i) << " has a non-finite state: x = " << vec_text(p.x(i, 0), p.x(i, 1), p.x(i, 2))
+      << ", v = " << vec_text(p.v(i, 0), p.v(i, 1), p.v(i, 2))
+      << ", omega = " << vec_text(p.omega(i, 0), p.omega(i, 1), p.omega(i, 2))
+      << ", f = " << vec_text(p.f(i, 0), p.f(i, 1), p.f(i, 2));
+  } else if (overlap && h.pair_overlap >= h.wall_overlap) {
+    // Find the pair on the host (only on this failure path).
+    auto nb = host_copy(list_.neighbors);
+    auto cnt = host_copy(list_.count);
+    auto img = host_copy(list_.images);
+    int bi = 0, bj = 0;
+    double worst = -1.0;
+    for (int i = 0; i < p.n; ++i)
+      for (int k = 0; k < cnt(i); ++k) {
+        const int j = nb(i, k);
+        const Vec3 d = s_.box.apply_image({p.x(i, 0) - p.x(j, 0), p.x(i, 1) - p.x(j, 1), p.x(i, 2) - p.x(j, 2)}, img(i, k));
+        const double ov = (p.radius(i) + p.radius(j) - std::sqrt(dot(d, d))) / std::min(p.radius(i), p.radius(j));
+        if (ov > worst) worst = ov, bi = i, bj = j;
+      }
+    m << "particles id " << p.id(bi) << " and id " << p.id(bj) << " overlap by " << 100.0 * worst
+      << " % of the smaller radius (allowed: max_overlap = " << 100.0 * s_.max_overlap << " %) at x = "
+      << vec_text(p.x(bi, 0), p.x(bi, 1), p.x(bi, 2));
+  } else if (overlap) {
+    int bi = 0, bw = 0;
+    double worst = -1.0;
+    for (int i = 0; i < p.n; ++i)
+      for (size_t w = 0; w < walls_host_.size(); ++w) {
+        if (!walls_host_[w].active) continue;
+        Vec3 del;
+        if (!wall_branch(walls_host_[w], {p.x(i, 0), p.x(i, 1), p.x(i, 2)}, del)) continue;
+        const double ov = (p.radius(i) - std::sqrt(dot(del, del))) / p.radius(i);
+        if (ov > worst) worst = ov, bi = i, bw = static_cast<int>(w);
+      }
+    m << "particle id " << p.id(bi) << " overlaps wall " << bw << " by " << 100.0 * worst
+      << " % of its radius (allowed: max_overlap = " << 100.0 * s_.max_overlap << " %) at x = "
+      << vec_text(p.x(bi, 0), p.x(bi, 1), p.x(bi, 2));
+  } else {
+    const int i = h.outside;
+    m << "particle id " << p.id(i) << " left the box at x = " << vec_text(p.x(i, 0), p.x(i, 1), p.x(i, 2))
+      << " (box " << vec_text(s_.box.lo[0], s_.box.lo[1], s_.box.lo[2]) << " to "
+      << vec_text(s_.box.hi[0], s_.box.hi[1], s_.box.hi[2]) << "; a leak through a wall, or";
+    m << " an unstable step)";
+  }
+  throw InstabilityError(m.str() + advice.str());
 }
 
 }  // namespace kdem

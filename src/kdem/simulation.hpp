@@ -3,6 +3,7 @@
 // variants a scene needs once, and runs velocity-Verlet steps exactly in the order LAMMPS does
 // (set-up force evaluation without history update, then kick-drift / rebuild / force / kick).
 #include <array>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,18 @@ struct EngineSettings {
   int reorder_every = 0;       // spatial sort every this many neighbour builds (0: never)
   int initial_neighbor_capacity = 16;
   PairKernel pair_kernel = PairKernel::automatic;
+  // Stability checks (check_health) every this many steps (0: never), and the overlap, as a fraction
+  // of the smaller radius, beyond which a contact is taken for a blown-up step.
+  int health_every = 100;
+  double max_overlap = 0.1;
+};
+
+// The run has gone unstable (non-finite values, an overlap beyond EngineSettings::max_overlap, a
+// particle outside the box): the message names the step, the particle and the value, and suggests
+// what to change. Thrown before the bad state can reach any output.
+class InstabilityError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 // Wall-clock seconds spent per kernel group, collected only when profiling is on (it fences).
@@ -59,6 +72,10 @@ class Simulation {
   // Per-particle contact virial (kernels/kdem/contact_virial.hpp) at the current state, walls
   // included; reads the shear history without changing it. For field sampling steps only.
   void contact_virial(const VirialView& W);
+
+  // Throws InstabilityError if the state shows a blown-up step (see health.hpp); step() calls it
+  // every health_every steps, output writers may call it before they write.
+  void check_health();
 
   void set_wall_active(int wall, bool active);
   // Removes every particle i with keep(i) == 0 (moving all per-particle state, history included).
