@@ -2,6 +2,7 @@
 // (the key, the offending value, what is allowed). Every one is a ConfigError (exit status 2 in the
 // app), never a crash or a silently accepted value.
 #include <catch2/catch.hpp>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -169,6 +170,12 @@ TEST_CASE("inputs the config fuzzer found are ConfigErrors", "[config][fuzz]") {
   CHECK_THAT(outcome("degree_sign.toml"), Catch::Contains("degree_sign.toml:3:") && Catch::Contains("non-ASCII"));
   CHECK_THAT(outcome("non_ascii_value.toml"), Catch::Contains("non-ASCII"));
   CHECK_THAT(outcome("table_header_dot.toml"), Catch::Contains("TOML syntax"));
-  // Non-ASCII in comments and strings stays legal.
+  // Non-ASCII in comments stays legal (toml++ never sees it).
   CHECK_THAT(outcome("non_ascii_comment.toml"), !Catch::Contains("non-ASCII"));
+  // Every input kept there, whatever it is, is a ConfigError or a config (outcome() lets any other
+  // exception escape, which fails the test).
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    INFO(entry.path());
+    CHECK_NOTHROW(outcome(entry.path().filename().string()));
+  }
 }

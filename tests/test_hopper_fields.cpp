@@ -234,7 +234,7 @@ TEST_CASE("static column: the vertical virial is its weight's moment about the f
     const HookeParams c = test::spec_contact(0.5);
     std::vector<test::Sphere> s;
     for (int k = 0; k < 240; ++k)
-      s.push_back({{0.08 + 0.12 * (k % 4), y_floor + 0.06 + 0.12 * (k / 16), 0.06 + 0.12 * ((k / 4) % 4)},
+      s.push_back({{0.06 + 0.12 * (k % 4), y_floor + 0.06 + 0.12 * (k / 16), 0.06 + 0.12 * ((k / 4) % 4)},
                    {0, 0, 0}, {0, 0, 0}, 0.05 + 0.004 * ((k * 7) % 3 - 1)});
     EngineSettings settings = test::open_box(1.0, c, {0.0, -981.0, 0.0});
     for (int a = 0; a < 3; ++a) settings.box.lo[a] = 0.0;

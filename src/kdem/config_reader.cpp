@@ -298,70 +298,87 @@ void TableReader::finish() const {
 
 namespace {
 
-// Non-ASCII characters are legal TOML only inside strings and comments. Elsewhere toml++ 3.3 (the
-// Debian package) classifies them with a whitespace test that reaches __builtin_unreachable for
-// many code points (e.g. U+00B0 in `wall_angle = 30°`): undefined behaviour, found by the config
-// fuzzer. So they are refused here, before toml++ sees them, with their position.
-void check_ascii_outside_strings(const std::string& text, const std::string& source_name) {
+// toml++ 3.3 (the Debian package) classifies non-ASCII characters with a whitespace test that reaches
+// __builtin_unreachable for most code points below U+049A (°, µ, §, é, ...) and some higher ones:
+// undefined behaviour, found by the config fuzzer, even inside comments of malformed files. So toml++
+// is only ever given ASCII: comment text is dropped here (the '#' and the line stay, so positions in
+// later messages are unchanged), a leading UTF-8 byte-order mark is dropped, and any other non-ASCII
+// byte is a ConfigError with its position. kdem's keys and values are all ASCII; units and symbols
+// belong in comments, where anything goes.
+std::string ascii_for_toml(const std::string& text, const std::string& source_name) {
   enum class State { normal, comment, basic, literal, multi_basic, multi_literal } state = State::normal;
+  std::string out;
+  out.reserve(text.size());
+  size_t i = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
   int line = 1, column = 1;
-  auto starts = [&](size_t i, const char* token) { return text.compare(i, std::strlen(token), token) == 0; };
+  auto starts = [&](size_t at, const char* token) { return text.compare(at, std::strlen(token), token) == 0; };
   const char* triple_double = "\"\"\"";
   const char* triple_single = "'''";
-  for (size_t i = 0; i < text.size(); ++i, ++column) {
+  auto take = [&](size_t count) {
+    out.append(text, i, count);
+    i += count;
+    column += static_cast<int>(count);
+  };
+  while (i < text.size()) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
     if (c == '\n') {
-      ++line;
-      column = 0;
       if (state == State::comment || state == State::basic || state == State::literal) state = State::normal;
+      out += '\n';
+      ++i;
+      ++line;
+      column = 1;
       continue;
+    }
+    if (state == State::comment) {  // dropped
+      ++i;
+      ++column;
+      continue;
+    }
+    if (c >= 0x80) {
+      std::ostringstream s;
+      s << "config error: " << source_name << ":" << line << ":" << column
+        << ": a non-ASCII character outside a comment (byte 0x" << std::hex << static_cast<int>(c)
+        << "); keys and values are ASCII: write units and symbols in a comment";
+      throw ConfigError(s.str());
     }
     switch (state) {
       case State::normal:
-        if (c == '#') {
-          state = State::comment;
-        } else if (starts(i, triple_double)) {
-          state = State::multi_basic, i += 2, column += 2;
-        } else if (starts(i, triple_single)) {
-          state = State::multi_literal, i += 2, column += 2;
-        } else if (c == '"') {
-          state = State::basic;
-        } else if (c == '\'') {
-          state = State::literal;
-        } else if (c >= 0x80) {
-          std::ostringstream s;
-          s << "config error: " << source_name << ":" << line << ":" << column
-            << ": a non-ASCII character outside a string or comment (byte 0x" << std::hex << static_cast<int>(c)
-            << "); keys and values are ASCII: write units and symbols in a comment";
-          throw ConfigError(s.str());
-        }
-        break;
-      case State::comment:
+        if (c == '#') state = State::comment;
+        else if (starts(i, triple_double)) state = State::multi_basic, take(2);
+        else if (starts(i, triple_single)) state = State::multi_literal, take(2);
+        else if (c == '"') state = State::basic;
+        else if (c == '\'') state = State::literal;
         break;
       case State::basic:
-        if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') ++i, ++column;
-        else if (c == '"') state = State::normal;
+      case State::multi_basic:
+        if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n' && static_cast<unsigned char>(text[i + 1]) < 0x80) {
+          take(1);  // the escaped character is taken below
+        } else if (state == State::basic && c == '"') {
+          state = State::normal;
+        } else if (state == State::multi_basic && starts(i, triple_double)) {
+          state = State::normal, take(2);
+        }
         break;
       case State::literal:
         if (c == '\'') state = State::normal;
         break;
-      case State::multi_basic:
-        if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') ++i, ++column;
-        else if (starts(i, triple_double)) state = State::normal, i += 2, column += 2;
-        break;
       case State::multi_literal:
-        if (starts(i, triple_single)) state = State::normal, i += 2, column += 2;
+        if (starts(i, triple_single)) state = State::normal, take(2);
+        break;
+      case State::comment:
         break;
     }
+    take(1);
   }
+  return out;
 }
 
 }  // namespace
 
 std::unique_ptr<toml::table> parse_toml(const std::string& text, const std::string& source_name) {
-  check_ascii_outside_strings(text, source_name);
+  const std::string ascii = ascii_for_toml(text, source_name);
   try {
-    return std::make_unique<toml::table>(toml::parse(text, source_name));
+    return std::make_unique<toml::table>(toml::parse(ascii, source_name));
   } catch (const toml::parse_error& e) {
     std::ostringstream s;
     s << "config error: " << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column
