@@ -116,3 +116,24 @@ TEST_CASE("full-list trajectories do not depend on spatial reordering or rebuild
   }
   require_identical(capture(plain), capture(sorted));
 }
+
+// Different rebuild intervals come from different skins: the same configuration, with its history,
+// gives the same forces whatever the skin (bitwise with the full-list kernel, whose rows are summed
+// in partner-id order and whose extra, non-touching partners add nothing; to round-off with the
+// colored kernel, whose order follows the cells).
+TEST_CASE("forces on a fixed configuration do not depend on the skin (the rebuild interval)", "[neighbor][history]") {
+  const PairKernel kernel = GENERATE(PairKernel::full_list, PairKernel::colored);
+  Simulation developed = developed_pile(kernel);
+  const EngineState state = developed.save_state();
+  std::vector<State> results;
+  for (const double skin : {0.002, 0.01, 0.04}) {
+    Simulation sim = test::frictional_pile(0, kernel);
+    EngineSettings s = sim.settings();
+    s.skin = skin;
+    Simulation other(s, test::frictional_pile(0, kernel).particles(), sim.walls());
+    other.restore_state(state);
+    other.evaluate_forces();
+    results.push_back(capture(other));
+  }
+  for (size_t k = 1; k < results.size(); ++k) require_identical(results[0], results[k], kernel == PairKernel::full_list);
+}

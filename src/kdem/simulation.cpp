@@ -430,8 +430,8 @@ void Simulation::restore_state(const EngineState& s) {
   Kokkos::deep_copy(p_.x, at_build);
   build_list();
   Kokkos::deep_copy(p_.x, now);
-  if (list_.capacity != s.capacity)
-    throw std::invalid_argument("restore_state: the list rebuilt at x_at_build does not fit the saved capacity");
+  // With the saved settings the rebuilt rows are the saved ones; a Simulation with another skin
+  // takes the state too (its rows are longer or shorter, the history of every touching pair carried).
   list_.builds = s.builds;
   list_.grow_events = s.grow_events;
   wall_candidates_stale_ = true;

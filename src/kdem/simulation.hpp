@@ -88,6 +88,8 @@ class Simulation {
   // restore rebuilds the neighbour list at the saved reference positions and carries the saved
   // history into it, so no force is recomputed and no history advanced. Throws
   // std::invalid_argument when the state does not fit this Simulation (wall count, array sizes).
+  // Into a Simulation with other settings (a different skin) the state restores exactly as well,
+  // but the run then continues as that Simulation's would.
   EngineState save_state() const;
   void restore_state(const EngineState& state);
 
