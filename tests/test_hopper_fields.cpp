@@ -1,6 +1,7 @@
 // Coarse-grained hopper fields (issue 4) on synthetic particle sets with known answers, and the
 // contact virial they are built from.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 
 #include "helpers.hpp"
@@ -208,8 +209,8 @@ TEST_CASE("contact virial: total matches a brute-force sum, binned stress x volu
   CHECK(count == h.n);
   CHECK(trace == Approx(total[0] + total[3]).epsilon(1e-12));
   CHECK(zz == Approx(total[4]).epsilon(1e-12));
-  // The device bin sums are the host's sums in particle-index order, bit for bit (whatever the
-  // thread count): the per-particle rows recomputed and summed serially here.
+  // The device bin sums are the host's sums in particle-id order, bit for bit (whatever the
+  // thread count and the order in memory): the per-particle rows recomputed and summed serially here.
   IntView bin("bin", h.n);
   FieldRowView rows("rows", h.n);
   VirialView W2("W2", h.n);
@@ -218,7 +219,10 @@ TEST_CASE("contact virial: total matches a brute-force sum, binned stress x volu
   auto bin_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), bin);
   auto rows_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), rows);
   std::vector<double> serial(static_cast<size_t>(g.bins()) * kFieldQuantities, 0.0);
-  for (int i = 0; i < h.n; ++i)
+  std::vector<int> by_id(h.n);
+  for (int i = 0; i < h.n; ++i) by_id[i] = i;
+  std::sort(by_id.begin(), by_id.end(), [&](int a, int b) { return h.id(a) < h.id(b); });
+  for (int i : by_id)
     if (bin_h(i) >= 0)
       for (int q = 0; q < kFieldQuantities; ++q) serial[static_cast<size_t>(bin_h(i)) * kFieldQuantities + q] += rows_h(i, q);
   CHECK(serial == sums.sums);

@@ -104,10 +104,11 @@ struct BinSortScratch {
 
 // Adds one sample's rows into acc (bins x quantities) on the device without floating-point
 // atomics: particles are grouped by bin with a counting sort (integer atomics only), each bin's
-// members are put in index order, and each bin sums its own members in that order. The result is
-// therefore bitwise independent of the thread count and of the backend's scheduling.
+// members are put in the order of `order_key` (the particle ids), and each bin sums its own members
+// in that order. The result is therefore bitwise independent of the thread count, of the backend's
+// scheduling and of the particles' order in memory.
 inline void accumulate_bins(const IntView& bin, const FieldRowView& rows, int nbins, BinSortScratch& s,
-                            const BinSumView& acc) {
+                            const BinSumView& acc, const IntView& order_key) {
   const int n = static_cast<int>(bin.extent(0));
   if (static_cast<int>(s.start.extent(0)) != nbins + 1) {
     s.start = IntView("bin_start", nbins + 1);
@@ -139,7 +140,7 @@ inline void accumulate_bins(const IntView& bin, const FieldRowView& rows, int nb
   Kokkos::parallel_for(
       "kdem::fields::sum", Kokkos::RangePolicy<ExecSpace>(0, nbins), KOKKOS_LAMBDA(int b) {
         const int first = start(b), last = start(b + 1);
-        sort_ascending(sorted, first, last);
+        sort_ascending_by(sorted, order_key, first, last);
         for (int q = 0; q < kFieldQuantities; ++q) {
           double sum = 0.0;
           for (int a = first; a < last; ++a) sum += rows(sorted(a), q);

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "kdem/hopper_fill.hpp"
+#include "kdem/id_order_sum.hpp"
 #include "kdem/runner.hpp"
 #include "kdem/scene.hpp"
 #include "kdem/simulation.hpp"
@@ -53,18 +54,18 @@ double remove_beyond_radius(Simulation& sim, double R, long& removed) {
   const HostParticles h = to_host(sim.particles());
   IntView keep("keep", h.n);
   auto keep_h = Kokkos::create_mirror_view(keep);
-  double mass = 0.0;
+  IdOrderSum mass;
   removed = 0;
   for (int i = 0; i < h.n; ++i) {
     keep_h(i) = HopperGeometry::radius(h.x(i, 0), h.x(i, 1)) > R ? 0 : 1;
     if (!keep_h(i)) {
-      mass += h.mass(i);
+      mass.add(h.id(i), h.mass(i));
       ++removed;
     }
   }
   Kokkos::deep_copy(keep, keep_h);
   sim.remove_particles(keep);
-  return mass;
+  return mass.total();
 }
 
 namespace {
@@ -123,7 +124,9 @@ class ReplicaRunner {
     make_engine(h);
     sim_->setup();
     r_.mass.n_inserted = h.n;
-    for (int i = 0; i < h.n; ++i) r_.mass.inserted += h.mass(i);
+    IdOrderSum inserted;
+    for (int i = 0; i < h.n; ++i) inserted.add(h.id(i), h.mass(i));
+    r_.mass.inserted = inserted.total();
     snapshot("filled");
     finish_phase();
   }
@@ -291,32 +294,36 @@ class ReplicaRunner {
     mass_prev_ = m;
   }
 
-  // Summed on the host in index order: independent of the thread count. Only positions and masses
-  // cross to the host (every flow_sample_every steps).
+  // Summed on the host in id order: independent of the thread count and of the particle order
+  // (so of rebuild timing). Only positions, masses and ids cross to the host (every
+  // flow_sample_every steps).
   double mass_above_exit() const {
     const Particles& p = sim_->particles();
     auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.x);
     auto mass = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.mass);
-    double m = 0.0;
+    auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.id);
+    IdOrderSum m;
     for (int i = 0; i < p.n; ++i)
-      if (x(i, 1) > g_.y_exit) m += mass(i);
-    return m;
+      if (x(i, 1) > g_.y_exit) m.add(id(i), mass(i));
+    return m.total();
   }
 
   void book_mass() {
     const HostParticles h = to_host(sim_->particles());
     MassBook& b = r_.mass;
-    b.above_exit = b.below_exit = 0.0;
+    IdOrderSum above, below;
     b.n_above_exit = b.n_below_exit = 0;
     for (int i = 0; i < h.n; ++i) {
       if (h.x(i, 1) > g_.y_exit) {
-        b.above_exit += h.mass(i);
+        above.add(h.id(i), h.mass(i));
         ++b.n_above_exit;
       } else {
-        b.below_exit += h.mass(i);
+        below.add(h.id(i), h.mass(i));
         ++b.n_below_exit;
       }
     }
+    b.above_exit = above.total();
+    b.below_exit = below.total();
     b.removed_below = removed_below_mass_;
     b.n_removed_below = removed_below_n_;
     b.removed_shaping = removed_shaping_mass_;
@@ -472,13 +479,15 @@ class ReplicaRunner {
     const HostParticles h = to_host(sim_->particles());
     IntView keep("keep", h.n);
     auto keep_h = Kokkos::create_mirror_view(keep);
+    IdOrderSum removed;
     for (int i = 0; i < h.n; ++i) {
       keep_h(i) = h.x(i, 1) < y_remove ? 0 : 1;
       if (!keep_h(i)) {
-        removed_below_mass_ += h.mass(i);
+        removed.add(h.id(i), h.mass(i));
         ++removed_below_n_;
       }
     }
+    removed_below_mass_ += removed.total();
     Kokkos::deep_copy(keep, keep_h);
     sim_->remove_particles(keep);
   }
@@ -508,7 +517,9 @@ class ReplicaRunner {
     rec.particles_end = sim_ ? sim_->particles().n : 0;
     if (sim_) {
       const HostParticles h = to_host(sim_->particles());
-      for (int i = 0; i < h.n; ++i) rec.mass_end += h.mass(i);
+      IdOrderSum mass;
+      for (int i = 0; i < h.n; ++i) mass.add(h.id(i), h.mass(i));
+      rec.mass_end = mass.total();
     }
     phase_open_ = false;
   }

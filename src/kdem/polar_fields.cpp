@@ -81,7 +81,7 @@ void FieldAccumulator::sample(const Particles& p, const VirialView& W) {
     rows_ = FieldRowView("field_rows", p.n);
   }
   polar_contributions(p, W, grid_.spec, bin_, rows_);
-  accumulate_bins(bin_, rows_, grid_.bins(), scratch_, acc_);
+  accumulate_bins(bin_, rows_, grid_.bins(), scratch_, acc_, p.id);
   ++samples_;
 }
 

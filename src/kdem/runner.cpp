@@ -1,5 +1,7 @@
 #include "kdem/runner.hpp"
 
+#include "kdem/id_order_sum.hpp"
+
 #include <Kokkos_Core.hpp>
 #include <Kokkos_Timer.hpp>
 #include <algorithm>
@@ -45,14 +47,15 @@ std::string provenance_json() {
 }
 
 double host_kinetic_energy(const HostParticles& h) {
-  // Summed on the host in index order so the printed value does not depend on the thread count.
-  double ke = 0.0;
+  // Summed on the host in id order (id_order_sum.hpp): independent of the thread count and of the
+  // particles' order in memory.
+  IdOrderSum ke;
   for (int i = 0; i < h.n; ++i) {
     double v2 = 0, w2 = 0;
     for (int a = 0; a < 3; ++a) v2 += h.v(i, a) * h.v(i, a), w2 += h.omega(i, a) * h.omega(i, a);
-    ke += 0.5 * h.mass(i) * v2 + 0.5 * 0.4 * h.mass(i) * h.radius(i) * h.radius(i) * w2;
+    ke.add(h.id(i), 0.5 * h.mass(i) * v2 + 0.5 * 0.4 * h.mass(i) * h.radius(i) * h.radius(i) * w2);
   }
-  return ke;
+  return ke.total();
 }
 
 RunResult run_scene(const SceneConfig& c, const RunOptions& o) {

@@ -2,7 +2,8 @@
 # End-to-end: `kdem run` on a tiny hopper writes hopper.h5 (complete), hopper.xmf and summary.json
 # with the documented keys, bitwise the same with 1 and 2 threads; Ctrl-C (SIGINT) ends a run with exit 130,
 # an output marked incomplete and a checkpoint; --resume after SIGINT, after SIGKILL between replicas and
-# after SIGKILLs at random moments inside replicas gives bitwise the uninterrupted study.
+# after SIGKILLs at random moments inside replicas gives bitwise the uninterrupted study; with the
+# full-list kernel two skins (rebuild intervals) give bitwise the same study.
 # Usage: hopper_run.sh KDEM CONFIG WORKDIR
 set -euo pipefail
 kdem=$1 config=$2 work=$3
@@ -56,6 +57,33 @@ with h5py.File(os.path.join(d, "hopper.h5"), "r") as a, h5py.File(os.path.join(d
 xmf = open(os.path.join(d, "hopper.xmf")).read()
 assert xmf.count("Polyvertex") == 12 and "hopper.h5:/snapshots/replica_001/" in xmf
 print("hopper output ok")
+PY
+
+# Rebuild interval: with the full-list kernel (rows summed in partner-id order) nothing depends on
+# when the neighbour list is rebuilt, so two skins (rebuilds about 4x apart) give bitwise the same study.
+for skin in 0.01 0.04; do
+  cp "$config" "$work/skin$skin.toml"
+  printf '\n[neighbor]\npair_kernel = "full_list"\nskin = %s\n' "$skin" >> "$work/skin$skin.toml"
+  "$kdem" run "$work/skin$skin.toml" --out "$work/skin$skin" --quiet --threads 2
+done
+"$py" - "$work" <<'PY'
+import json, sys, os
+w = sys.argv[1]
+a = json.load(open(os.path.join(w, "skin0.01", "summary.json")))
+b = json.load(open(os.path.join(w, "skin0.04", "summary.json")))
+for ra, rb in zip(a["per_replica"], b["per_replica"]):
+    assert ra["m_dot_gps"] == rb["m_dot_gps"] and ra["n_particles_collect"] == rb["n_particles_collect"], (ra, rb)
+try:
+    import h5py, numpy as np
+except ImportError:
+    sys.exit(0)
+with h5py.File(os.path.join(w, "skin0.01", "hopper.h5"), "r") as fa, h5py.File(os.path.join(w, "skin0.04", "hopper.h5"), "r") as fb:
+    for k in range(2):
+        for d in ["mass_flow/discharged_g", "fields/static/sums", "fields/flowing/sums", "phases/mass_end_g"]:
+            p = f"replicas/replica_{k:03d}/{d}"
+            assert np.array_equal(fa[p][()], fb[p][()]), f"{p} depends on the skin"
+        assert fa[f"replicas/replica_{k:03d}"].attrs["steps"] == fb[f"replicas/replica_{k:03d}"].attrs["steps"]
+print("full-list kernel, skin 0.01 and 0.04: bitwise the same study")
 PY
 
 # kdem analyze: fields, fits and theory into the file and summary.json, and the report.
@@ -130,12 +158,14 @@ kill -9 "$pid" 2>/dev/null || true
 wait "$pid" 2>/dev/null || true
 "$kdem" run "$config" --out "$work/killed" --quiet --threads 2 --resume
 
-# SIGKILL at random moments inside replicas, with checkpoints every 0.25 s of wall time: each
-# restart resumes from the last state (or starts afresh if none was written yet); the study that
-# finally completes is bitwise the uninterrupted one.
+# SIGKILL at random moments inside replicas: each restart resumes from the last state (or starts
+# afresh if none was written yet); the study that finally completes is bitwise the uninterrupted
+# one. Times scale with this machine's speed: T is the uninterrupted study's wall time, states are
+# written every T/25 and each run is killed after 10-30 % of T, so all four kills land in the study.
+wall_ms=$("$py" -c "import json,sys; print(int(1000 * json.load(open(sys.argv[1]))['wall_seconds']))" "$work/full/summary.json")
 often="$work/often.toml"
 cp "$config" "$often"
-printf '\n[output]\ncheckpoint_interval = 0.25\n' >> "$often"
+printf '\n[output]\ncheckpoint_interval = %s\n' "$("$py" -c "print(max(0.02, $wall_ms / 25000.0))")" >> "$often"
 RANDOM=${KDEM_KILL_SEED:-2026}
 kills=0
 for attempt in 1 2 3 4; do
@@ -143,9 +173,9 @@ for attempt in 1 2 3 4; do
   [ -e "$work/random/.hopper.checkpoint.h5" ] || [ -e "$work/random/.hopper.state.h5" ] && resume=(--resume)
   "$kdem" run "$often" --out "$work/random" --quiet --threads 2 "${resume[@]}" &
   pid=$!
-  delay=$(( 800 + RANDOM % 2500 ))
+  delay=$(( wall_ms * (100 + RANDOM % 200) / 1000 ))
   sleep "$(printf '%d.%03d' $((delay / 1000)) $((delay % 1000)))"
-  if kill -9 "$pid" 2>/dev/null; then kills=$((kills + 1)); echo "SIGKILL after ${delay} ms (run ${attempt}${resume:+, resumed})"; fi
+  if kill -9 "$pid" 2>/dev/null; then kills=$((kills + 1)); echo "SIGKILL after ${delay} ms (run ${attempt}${resume:+, resumed}; T = ${wall_ms} ms)"; fi
   wait "$pid" 2>/dev/null || true
 done
 [ "$kills" -ge 3 ] || { echo "only $kills of 4 runs were killed before finishing: the test did not interrupt"; exit 1; }
