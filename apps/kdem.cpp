@@ -85,6 +85,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
   }
+  for (const std::string& w : is_hopper ? hopper.warnings : config.warnings)
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
 
   kdem::KokkosSession kokkos(threads);
   try {

@@ -179,3 +179,13 @@ TEST_CASE("inputs the config fuzzer found are ConfigErrors", "[config][fuzz]") {
     CHECK_NOTHROW(outcome(entry.path().filename().string()));
   }
 }
+
+TEST_CASE("a time step that resolves collisions only coarsely is accepted with a warning", "[config]") {
+  // tests/cli/hopper_tiny.toml runs at dt = 3e-6 s, 1/14 of the smallest pair's collision time.
+  const HopperConfig coarse = parse_hopper_config(base("hopper"), "tiny.toml");
+  REQUIRE(coarse.warnings.size() == 1);
+  CHECK_THAT(coarse.warnings[0], Catch::Contains("[run].dt = 3e-06") && Catch::Contains("coarsely"));
+  std::string fine = base("hopper");
+  fine.replace(fine.find("dt = 3e-6"), 9, "dt = 1e-6");
+  CHECK(parse_hopper_config(fine, "fine.toml").warnings.empty());  // the paper's 1/43
+}

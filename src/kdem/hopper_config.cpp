@@ -73,7 +73,8 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
     read_contact_table(t, c.kn, c.kt, c.gamma_n, c.gamma_t, c.mu);
   }
   // The time step first: later checks (sample intervals) would only be symptoms of a wrong dt.
-  check_collision_time_step(c.dt, c.diameter, c.polydispersity, c.density, c.kn, c.gamma_n);
+  const std::string dt_warning = check_collision_time_step(c.dt, c.diameter, c.polydispersity, c.density, c.kn, c.gamma_n);
+  if (!dt_warning.empty()) c.warnings.push_back(dt_warning);
   if (c.wall_mu > 0.0 && !(c.kt > 0.0))
     throw ConfigError("config error: hopper.wall_mu = " + std::to_string(c.wall_mu) +
                       " needs [contact].kt > 0 (the wall friction history needs a spring)");

@@ -5,6 +5,7 @@
 // value and the allowed range.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace kdem {
 
@@ -12,6 +13,7 @@ struct HopperConfig {
   // [run]
   double dt = 1e-6;
   uint64_t seed = 1;
+  std::vector<std::string> warnings;  // accepted but worth saying (printed at start)
   long health_every = 100;   // steps between stability checks (0: none)
   double max_overlap = 0.1;  // overlap / smaller radius taken for a blown-up step
   long replicas = 1;

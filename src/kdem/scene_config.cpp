@@ -34,8 +34,8 @@ void read_contact_table(TableReader& t, double& kn, double& kt, double& gamma_n,
   t.finish();
 }
 
-void check_collision_time_step(double dt, double diameter, double polydispersity, double density, double kn,
-                               double gamma_n) {
+std::string check_collision_time_step(double dt, double diameter, double polydispersity, double density, double kn,
+                                      double gamma_n) {
   // Stability: the binary collision time of the smallest pair must be resolved by >= 10 steps.
   const double d_min = diameter * (1.0 - polydispersity);
   const double m_min = density * M_PI / 6.0 * d_min * d_min * d_min;
@@ -52,6 +52,15 @@ void check_collision_time_step(double dt, double diameter, double polydispersity
       << t_coll << " s); allowed: dt <= " << t_coll / 10.0 << " s (a tenth of it; 1/50 is the usual choice)";
     throw ConfigError(m.str());
   }
+  // Accuracy: beyond 1/25 of t_c the collisions are resolved but coarsely (the restitution and the
+  // contact time drift; docs/accuracy-vs-cost.md). Allowed, with a warning.
+  if (dt > t_coll / 25.0) {
+    std::ostringstream m;
+    m << "[run].dt = " << dt << " s is " << dt / t_coll << " of the smallest pair's collision time " << t_coll
+      << " s: stable, but above 1/25 of it (the paper's 1e-6 s is about 1/43) collisions are resolved coarsely";
+    return m.str();
+  }
+  return std::string();
 }
 
 SceneConfig parse_scene_config(const std::string& text, const std::string& source_name) {
@@ -143,7 +152,8 @@ SceneConfig parse_scene_config(const std::string& text, const std::string& sourc
     throw ConfigError("config error: [[walls]]: " + std::to_string(c.walls.size()) + " walls given; at most 32 are supported");
   root.finish();
 
-  check_collision_time_step(c.dt, c.diameter, c.polydispersity, c.density, c.kn, c.gamma_n);
+  const std::string dt_warning = check_collision_time_step(c.dt, c.diameter, c.polydispersity, c.density, c.kn, c.gamma_n);
+  if (!dt_warning.empty()) c.warnings.push_back(dt_warning);
 
   c.resolved_toml = to_toml_string(resolved);
   return c;

@@ -27,6 +27,7 @@ struct SceneConfig {
   long thermo_every = 1000;
   long snapshot_every = 0;
   uint64_t seed = 1;
+  std::vector<std::string> warnings;  // accepted but worth saying (printed at start)
   long health_every = 100;   // steps between stability checks (0: none)
   double max_overlap = 0.1;  // overlap / smaller radius taken for a blown-up step
   // [domain]
@@ -58,7 +59,9 @@ class TableReader;
 void read_contact_table(TableReader& t, double& kn, double& kt, double& gamma_n, double& gamma_t, double& mu);
 // Stability: the binary collision time of the smallest pair must span at least 10 steps; throws
 // ConfigError naming [run].dt and the allowed bound otherwise.
-void check_collision_time_step(double dt, double diameter, double polydispersity, double density, double kn,
+// Throws ConfigError when dt does not resolve the smallest pair's collision time (dt > t_c / 10);
+// returns a warning (else empty) when it resolves it only coarsely (dt > t_c / 25).
+std::string check_collision_time_step(double dt, double diameter, double polydispersity, double density, double kn,
                                double gamma_n);
 
 SceneConfig parse_scene_config(const std::string& text, const std::string& source_name);
