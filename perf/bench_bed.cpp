@@ -31,6 +31,9 @@ SceneConfig cell_config(int count, double width) {
   c.diameter = 0.1, c.polydispersity = 0.1, c.density = 2.5;
   c.insert_lo = {0, 0.0, 0};
   c.insert_hi = c.hi;
+  // Headroom above the insertion lattice: a particle launched upward at initial_speed (30 cm/s)
+  // rises 0.46 cm, and leaving the box is an error (kernels/kdem/health.hpp).
+  c.hi[1] += 0.8;
   c.kn = 2.568e6, c.kt = 2.0 / 7.0 * c.kn, c.gamma_n = 5.094e3, c.gamma_t = 0.0, c.mu = 0.5;
   c.skin = 0.01;
   c.reorder_every = 20;
