@@ -18,8 +18,10 @@ endif()
 option(KDEM_SANITIZE "Build kdem, its tests and benchmarks with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(KDEM_SANITIZE)
   # Kokkos itself stays uninstrumented (it is a prebuilt library); every kdem translation unit is.
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
-  add_link_options(-fsanitize=address,undefined)
+  # float-cast-overflow is part of clang's "undefined" but not of GCC's: asked for by name.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=undefined,float-cast-overflow
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 find_package(Kokkos 3.4 REQUIRED)

@@ -41,7 +41,7 @@ std::string render(const toml::node& n) {
   else if (n.is_array_of_tables())
     s << "an array of tables";
   else
-    n.visit([&](auto&& v) { s << v; });
+    s << to_toml_value(n);  // not toml++'s own printer: its float formatting is undefined below 1
   return s.str();
 }
 

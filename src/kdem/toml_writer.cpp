@@ -117,6 +117,8 @@ void write_table(std::string& out, const toml::table& t, const std::string& path
 
 }  // namespace
 
+std::string to_toml_value(const toml::node& n) { return value_text(n); }
+
 std::string to_toml_string(const toml::table& t) {
   std::string out;
   write_table(out, t, "");

@@ -12,5 +12,7 @@ namespace kdem {
 // Keys in table order (toml++ tables are sorted), plain values first, then [sub.tables] and
 // [[arrays.of.tables]]. Parsing the result gives back an equal table.
 std::string to_toml_string(const toml::table& t);
+// One value as TOML text (inline arrays and tables), for messages that quote what the user wrote.
+std::string to_toml_value(const toml::node& n);
 
 }  // namespace kdem
