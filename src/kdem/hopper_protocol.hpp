@@ -105,7 +105,7 @@ struct ProgressInfo {
 struct ProtocolHooks {
   std::function<void(const std::string& label, const HostParticles& p, double sim_time)> snapshot;
   std::function<void(const ProgressInfo&)> progress;  // called about every 1000 steps
-  std::function<bool()> interrupted;                  // true: stop at the next step boundary
+  std::function<bool()> interrupted;                  // true: stop at the end of the sampling interval
   std::function<void(const std::string&)> warning;
   // Between two sampling intervals: when checkpoint_due() says so, or when an interrupt stops the
   // run, checkpoint() receives the state to store (an interrupt is honoured there, at most one

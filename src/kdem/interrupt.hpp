@@ -1,6 +1,7 @@
 #pragma once
 // Ctrl-C (SIGINT) and SIGTERM during a long run: the handler only raises a flag, and the run loop
-// stops at the next step boundary and writes a valid output marked incomplete.
+// stops where it can (a hopper run: at the end of the current sampling interval, after writing a
+// checkpoint) and writes a valid output marked incomplete.
 namespace kdem {
 
 // Installs the handler for the lifetime of the guard and restores the previous one afterwards.
