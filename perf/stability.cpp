@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "kdem/kokkos_session.hpp"
+#include "settled_bed_config.hpp"
 #include "kdem/random.hpp"
 #include "kdem/runner.hpp"
 #include "kdem/scene.hpp"
@@ -32,34 +33,6 @@ constexpr double kDt = 1e-6, kKn = 2.568e6, kGammaN = 5.094e3, kDensity = 2.5, k
 double collision_time(double kn, double gamma_n, double m_min) {
   const double meff = 0.5 * m_min, w0sq = kn / meff - 0.25 * gamma_n * gamma_n;
   return w0sq > 0 ? M_PI / std::sqrt(w0sq) : INFINITY;
-}
-
-SceneConfig bed_config(int count, double width) {
-  SceneConfig c;
-  c.dt = kDt;
-  c.lo = {0, 0, 0};
-  const int per_layer = static_cast<int>(std::pow(std::floor(width / (1.02 * 0.11)), 2));
-  const double height = (count / per_layer + 2) * 1.02 * 0.11 + 0.2;
-  c.hi = {width, height, width};
-  c.periodic = {true, false, true};
-  c.gravity = {0, -kG, 0};
-  c.count = count;
-  c.diameter = 0.1, c.polydispersity = 0.1, c.density = kDensity;
-  c.insert_lo = {0, 0.0, 0};
-  c.insert_hi = c.hi;
-  // Headroom above the insertion lattice: a particle launched upward at initial_speed (30 cm/s)
-  // rises 0.46 cm, and leaving the box is an error (kernels/kdem/health.hpp).
-  c.hi[1] += 0.8;
-  c.kn = kKn, c.kt = 2.0 / 7.0 * kKn, c.gamma_n = kGammaN, c.gamma_t = 0.0, c.mu = 0.5;
-  c.skin = 0.01;
-  c.seed = 11;
-  c.initial_speed = 30.0;
-  WallConfig floor;
-  floor.point = {0, 0, 0};
-  floor.normal = {0, 1, 0};
-  floor.mu = 0.5;
-  c.walls = {floor};
-  return c;
 }
 
 struct Trial {
@@ -132,7 +105,7 @@ int main(int argc, char** argv) {
   std::vector<Trial> trials;
   {
     // The settled bed.
-    const SceneConfig c = bed_config(count, width);
+    const SceneConfig c = settled_bed_config(count, width, 11);
     const auto walls = make_walls(c);
     EngineSettings base = engine_settings(c);
     base.health_every = 1;

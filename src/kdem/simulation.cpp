@@ -60,6 +60,7 @@ void Simulation::validate_geometry() const {
 }
 
 void Simulation::set_wall_active(int wall, bool active) {
+  healthy_at_step_ = -1;
   if (wall < 0 || wall >= static_cast<int>(walls_host_.size())) throw std::out_of_range("wall index out of range");
   walls_host_[wall].active = active ? 1 : 0;
   // A wall switched off forgets its contacts (the kernel also zeroes them on its next pass).
@@ -80,6 +81,7 @@ void Simulation::upload_walls() {
 }
 
 void Simulation::apply_order(const IntView& order) {
+  healthy_at_step_ = -1;
   gather_particles(p_, order);
   if (wall_history_.extent(0) > 0) wall_history_ = gather_rows(wall_history_, order);
   if (list_.partner_ids.extent(0) > 0) {
@@ -251,6 +253,7 @@ void Simulation::remove_particles(const IntView& keep) {
 }
 
 void Simulation::insert_particles(const HostParticles& added) {
+  healthy_at_step_ = -1;
   HostParticles all = to_host(p_);
   const int n0 = all.n, n1 = all.n + added.n;
   HostParticles merged = make_host_particles(n1);
@@ -385,6 +388,7 @@ EngineState Simulation::save_state() const {
 }
 
 void Simulation::restore_state(const EngineState& s) {
+  healthy_at_step_ = -1;
   const int n = s.particles.n;
   const int nw = static_cast<int>(walls_host_.size());
   if (s.walls != nw || static_cast<int>(s.wall_active.size()) != nw) {
@@ -452,10 +456,14 @@ std::string vec_text(double x, double y, double z) {
 }  // namespace
 
 void Simulation::check_health() {
+  if (healthy_at_step_ == step_) return;
   if (any_wall_active_) refresh_wall_candidates();
   const HealthScan h = scan_health(p_, s_.box, list_, walls_, static_cast<int>(walls_host_.size()), wall_candidates_);
   const bool overlap = h.pair_overlap > s_.max_overlap || h.wall_overlap > s_.max_overlap;
-  if (h.nonfinite < 0 && h.outside < 0 && !overlap) return;
+  if (h.nonfinite < 0 && h.outside < 0 && !overlap) {
+    healthy_at_step_ = step_;
+    return;
+  }
 
   const HostParticles p = to_host(p_);
   // The stiffness scale for the suggestion: the collision time of the lightest pair.

@@ -74,7 +74,8 @@ class Simulation {
   void contact_virial(const VirialView& W);
 
   // Throws InstabilityError if the state shows a blown-up step (see health.hpp); step() calls it
-  // every health_every steps, output writers may call it before they write.
+  // every health_every steps, output writers may call it before they write (a state already checked
+  // at this step is not scanned again).
   void check_health();
 
   void set_wall_active(int wall, bool active);
@@ -94,7 +95,10 @@ class Simulation {
   void restore_state(const EngineState& state);
 
   const Particles& particles() const { return p_; }
-  Particles& particles_mutable() { return p_; }
+  Particles& particles_mutable() {
+    healthy_at_step_ = -1;  // the caller may change the state: check it again
+    return p_;
+  }
   const NeighborList& neighbor_list() const { return list_; }
   const HistoryView& wall_history() const { return wall_history_; }
   const std::vector<PlaneWall>& walls() const { return walls_host_; }
@@ -140,6 +144,7 @@ class Simulation {
   bool any_wall_active_ = false;
   double max_radius_ = 0.0;
   long step_ = 0;
+  long healthy_at_step_ = -1;  // the last step check_health passed (a state is checked once)
   bool profile_ = false;
   KernelTimes times_;
 };
