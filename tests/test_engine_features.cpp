@@ -38,18 +38,8 @@ Simulation heap(double mu, PairKernel kernel = PairKernel::automatic) {
   return sim;
 }
 
-std::map<std::pair<int, int>, std::array<double, 3>> contact_history(const Simulation& sim) {
-  std::map<std::pair<int, int>, std::array<double, 3>> out;
-  const NeighborList& l = sim.neighbor_list();
-  if (l.history.extent(0) == 0) return out;
-  auto id = host_copy(sim.particles().id);
-  auto cnt = host_copy(l.count);
-  auto pid = host_copy(l.partner_ids);
-  auto h = host_copy(l.history);
-  for (int i = 0; i < sim.particles().n; ++i)
-    for (int k = 0; k < cnt(i); ++k)
-      if (h(i, k, 0) != 0 || h(i, k, 1) != 0 || h(i, k, 2) != 0) out[{id(i), pid(i, k)}] = {h(i, k, 0), h(i, k, 1), h(i, k, 2)};
-  return out;
+PairHistoryMap contact_history(const Simulation& sim) {
+  return pair_history_by_ids(sim.neighbor_list(), sim.particles().id);
 }
 
 }  // namespace

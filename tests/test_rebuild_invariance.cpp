@@ -25,14 +25,7 @@ State capture(const Simulation& sim) {
   for (int i = 0; i < h.n; ++i)
     s.by_id[h.id(i)] = {h.x(i, 0), h.x(i, 1), h.x(i, 2), h.v(i, 0), h.v(i, 1), h.v(i, 2),
                         h.f(i, 0), h.f(i, 1), h.f(i, 2), h.torque(i, 0), h.torque(i, 1), h.torque(i, 2)};
-  const NeighborList& l = sim.neighbor_list();
-  auto cnt = host_copy(l.count);
-  auto pid = host_copy(l.partner_ids);
-  auto hist = host_copy(l.history);
-  for (int i = 0; i < h.n; ++i)
-    for (int k = 0; k < cnt(i); ++k)
-      if (hist(i, k, 0) != 0 || hist(i, k, 1) != 0 || hist(i, k, 2) != 0)
-        s.history[{h.id(i), pid(i, k)}] = {hist(i, k, 0), hist(i, k, 1), hist(i, k, 2)};
+  s.history = pair_history_by_ids(sim.neighbor_list(), sim.particles().id);
   auto wh = host_copy(sim.wall_history());
   for (int i = 0; i < h.n; ++i)
     for (size_t w = 0; w < wh.extent(1); ++w)
@@ -77,8 +70,8 @@ TEST_CASE("forces and history survive a forced rebuild and a random permutation"
   Simulation ref = developed_pile(kernel);
   ref.evaluate_forces();
   const State before = capture(ref);
-  // A developed contact network (the colored kernel keeps each contact's history once).
-  REQUIRE(before.history.size() > (bitwise ? 100u : 50u));
+  // A developed contact network (each contact's history is stored once, by its owner).
+  REQUIRE(before.history.size() > 50u);
   REQUIRE(before.wall_history.size() > 5);
 
   SECTION("forced rebuild") {

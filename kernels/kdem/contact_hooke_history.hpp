@@ -57,7 +57,9 @@ KOKKOS_INLINE_FUNCTION ContactForce hooke_history_contact(const HookeParams& p, 
 
   // Shear displacement: accumulate, then keep it in the tangent plane as the normal turns.
   if (update_history) shear += dt * vtr;
-  const double shrmag = sqrt(dot(shear, shear));
+  // Only whether the history was zero before the projection matters below (|s| != 0 iff s.s != 0),
+  // so its length is never taken.
+  const bool had_history = dot(shear, shear) != 0.0;
   const double rsht = dot(shear, del) * rsqinv;
   if (update_history) shear -= rsht * del;
 
@@ -69,7 +71,7 @@ KOKKOS_INLINE_FUNCTION ContactForce hooke_history_contact(const HookeParams& p, 
   const double fs_mag = sqrt(dot(fs, fs));
   const double fn_cap = p.mu * fabs(ccel * r);
   if (fs_mag > fn_cap) {
-    if (shrmag != 0.0) {
+    if (had_history) {
       const double scale = fn_cap / fs_mag;
       const Vec3 damp_shift = {damp_t * vtr.x / p.kt, damp_t * vtr.y / p.kt, damp_t * vtr.z / p.kt};
       shear = {scale * (shear.x + damp_shift.x) - damp_shift.x, scale * (shear.y + damp_shift.y) - damp_shift.y,

@@ -21,20 +21,6 @@ namespace kdem {
 // out-of-plane pressure).
 using VirialView = Kokkos::View<double* [5], MemSpace>;
 
-// Slot of `row` whose partner has global id `partner_id` (rows are sorted by partner id); -1 if none.
-KOKKOS_INLINE_FUNCTION int find_slot(const Int2View& nb, const IntView& count, const IntView& id, int row,
-                                     int partner_id) {
-  int lo = 0, hi = count(row) - 1;
-  while (lo <= hi) {
-    const int mid = (lo + hi) / 2;
-    const int m = id(nb(row, mid));
-    if (m == partner_id) return mid;
-    if (m < partner_id) lo = mid + 1;
-    else hi = mid - 1;
-  }
-  return -1;
-}
-
 KOKKOS_INLINE_FUNCTION void add_outer(double w[5], const Vec3& del, const Vec3& f, double scale) {
   w[0] += scale * del.x * f.x;
   w[1] += scale * del.x * f.y;
@@ -57,6 +43,8 @@ void pair_contact_virial(const Particles& p, const Box& box, const NeighborList&
   auto images = list.images;
   auto count = list.count;
   auto history = list.history;
+  auto history_offset = list.history_offset;
+  auto first_owned = list.first_owned;
   const Box b = box;
   const HookeParams c = hp;
   Kokkos::parallel_for(
@@ -76,7 +64,7 @@ void pair_contact_virial(const Particles& p, const Box& box, const NeighborList&
           const double meff = mass(a) * mass(o) / (mass(a) + mass(o));
           Vec3 shear = {0.0, 0.0, 0.0}, w_sum = {0.0, 0.0, 0.0};
           if (Friction) {
-            shear = {history(a, s, 0), history(a, s, 1), history(a, s, 2)};
+            shear = load3(history, history_offset(a) + s - first_owned(a));
             w_sum = radius(a) * load3(omega, a) + radius(o) * load3(omega, o);
           }
           const ContactForce cf = hooke_history_contact<Friction>(c, del, rsq, radsum, load3(v, a) - load3(v, o),

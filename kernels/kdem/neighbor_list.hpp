@@ -4,11 +4,13 @@
 // needed. Each row is sorted by the partner's global id, which makes the summation order of the
 // force on a particle independent of thread count, particle order and rebuild timing.
 //
-// Tangential history lives in slots aligned with the rows. At a rebuild, each particle's old row
-// (kept as partner ids) is merged with its new row to carry the history across.
+// Tangential history is stored once per pair, packed by rows (kernels/kdem/pair_history.hpp). At a
+// rebuild, each particle's old row (kept as partner ids) is merged with its new row to carry the
+// history of its owned pairs across.
 #include <algorithm>
 
 #include "kdem/cell_list.hpp"
+#include "kdem/pair_history.hpp"
 
 namespace kdem {
 
@@ -18,10 +20,14 @@ struct NeighborList {
   Int2View neighbors;    // (n, capacity) partner indices, valid for k < count(i)
   Int2View images;       // (n, capacity) periodic image of each pair (Box::image_code), fixed per build
   IntView count;         // partners per particle
-  HistoryView history;   // (n, capacity, 3) shear displacement per slot; empty if frictionless
   Int2View partner_ids;  // (n, capacity) global id of each slot's partner; empty if frictionless
   IntView first_owned;   // first slot whose partner has a higher id: slots k >= first_owned(i)
                          // are the pairs particle i owns (rows are sorted by partner id)
+  // Shear history of the owned slots, packed by rows (pair_history.hpp); all empty if frictionless.
+  IntView history_offset;  // (n + 1) first entry of row i's owned slots
+  Vec3View history;        // (owned slots) shear displacement in the owner's orientation
+  Int2View history_index;  // (n, capacity) the entry of each slot's pair, from either side
+  Vec3View history_next;   // the full-list kernel's second buffer (allocated by it)
   Vec3View x_at_build;   // positions at the last build, for the displacement criterion
   int builds = 0;
   int grow_events = 0;
@@ -126,11 +132,14 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
   // The previous rows as partner ids with their history, in the current particle order (reordering
   // and deletion permute these rows together with the particles).
   Int2View old_ids;
-  IntView old_count;
-  HistoryView old_history;
-  if (keep_history && list.partner_ids.extent(0) == static_cast<size_t>(n)) {
+  IntView old_count, old_first, old_offset;
+  Vec3View old_history;
+  if (keep_history && list.partner_ids.extent(0) == static_cast<size_t>(n) &&
+      list.history_offset.extent(0) == static_cast<size_t>(n) + 1) {
     old_ids = list.partner_ids;
     old_count = list.count;
+    old_first = list.first_owned;
+    old_offset = list.history_offset;
     old_history = list.history;
   }
 
@@ -149,34 +158,6 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
     ++list.grow_events;
   }
 
-  if (keep_history) {
-    list.history = HistoryView("shear_history", n, list.capacity);
-    list.partner_ids = Int2View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "partner_ids"), n, list.capacity);
-    const bool carry = old_ids.extent(0) == static_cast<size_t>(n);
-    auto nb = list.neighbors;
-    auto cnt = list.count;
-    auto id = p.id;
-    auto hist = list.history;
-    auto pids = list.partner_ids;
-    Kokkos::parallel_for(
-        "kdem::neighbors::carry_history", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
-          int o = 0;
-          const int on = carry ? old_count(i) : 0;
-          for (int k = 0; k < cnt(i); ++k) {
-            const int pid = id(nb(i, k));
-            pids(i, k) = pid;
-            // Both rows are sorted by partner id: a merge finds the old slot.
-            while (o < on && old_ids(i, o) < pid) ++o;
-            if (o < on && old_ids(i, o) == pid) {
-              for (int c = 0; c < 3; ++c) hist(i, k, c) = old_history(i, o, c);
-            }
-          }
-        });
-  } else {
-    list.history = HistoryView();
-    list.partner_ids = Int2View();
-  }
-
   list.first_owned = IntView(Kokkos::view_alloc(Kokkos::WithoutInitializing, "first_owned"), n);
   {
     auto nb = list.neighbors;
@@ -191,10 +172,101 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
         });
   }
 
+  if (keep_history) {
+    list.history_offset = owned_history_offsets(list.first_owned, list.count);
+    list.history = Vec3View("shear_history", last_entry(list.history_offset));
+    list.history_next = Vec3View();
+    list.partner_ids = Int2View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "partner_ids"), n, list.capacity);
+    list.history_index = Int2View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "history_index"), n, list.capacity);
+    const bool carry = old_ids.extent(0) == static_cast<size_t>(n);
+    auto nb = list.neighbors;
+    auto cnt = list.count;
+    auto first = list.first_owned;
+    auto offset = list.history_offset;
+    auto id = p.id;
+    auto hist = list.history;
+    auto pids = list.partner_ids;
+    Kokkos::parallel_for(
+        "kdem::neighbors::carry_history", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
+          for (int k = 0; k < cnt(i); ++k) pids(i, k) = id(nb(i, k));
+          if (!carry) return;
+          // Both rows are sorted by partner id: a merge of the owned parts finds the old slot.
+          int o = old_first(i);
+          const int on = old_count(i);
+          for (int k = first(i); k < cnt(i); ++k) {
+            const int pid = pids(i, k);
+            while (o < on && old_ids(i, o) < pid) ++o;
+            if (o < on && old_ids(i, o) == pid) {
+              const int from = old_offset(i) + o - old_first(i), to = offset(i) + k - first(i);
+              for (int c = 0; c < 3; ++c) hist(to, c) = old_history(from, c);
+            }
+          }
+        });
+    auto index = list.history_index;
+    Kokkos::parallel_for(
+        "kdem::neighbors::history_index", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
+          for (int k = 0; k < cnt(i); ++k) {
+            if (k >= first(i)) {
+              index(i, k) = offset(i) + k - first(i);
+            } else {  // the partner owns the pair: its slot for i
+              const int j = nb(i, k);
+              const int s = find_slot(nb, cnt, id, j, id(i));
+              index(i, k) = s >= first(j) ? offset(j) + s - first(j) : -1;  // -1 cannot happen: the list is symmetric
+            }
+          }
+        });
+  } else {
+    list.history_offset = IntView();
+    list.history = Vec3View();
+    list.history_next = Vec3View();
+    list.history_index = Int2View();
+    list.partner_ids = Int2View();
+  }
+
   if (list.x_at_build.extent(0) != static_cast<size_t>(n))
     list.x_at_build = Vec3View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "x_at_build"), n);
   Kokkos::deep_copy(list.x_at_build, p.x);
   ++list.builds;
+}
+
+// Moves the rows that carry history to the next build (partner ids, counts, owned history) with the
+// particles: new row k = old row order(k), or an empty row where order(k) < 0 (an inserted particle).
+// The neighbour indices are stale afterwards: the caller rebuilds.
+inline void gather_history_rows(NeighborList& list, const IntView& order) {
+  const int n = static_cast<int>(order.extent(0));
+  const int cap = list.capacity;
+  Int2View ids(Kokkos::view_alloc(Kokkos::WithoutInitializing, "partner_ids"), n, cap);
+  IntView count("neighbor_count", n), first("first_owned", n);
+  auto old_ids = list.partner_ids;
+  auto old_count = list.count;
+  auto old_first = list.first_owned;
+  auto old_offset = list.history_offset;
+  auto old_history = list.history;
+  Kokkos::parallel_for(
+      "kdem::history::gather_rows", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int k) {
+        const int from = order(k);
+        if (from < 0) return;
+        count(k) = old_count(from);
+        first(k) = old_first(from);
+        for (int a = 0; a < count(k); ++a) ids(k, a) = old_ids(from, a);
+      });
+  IntView offset = owned_history_offsets(first, count);
+  Vec3View history("shear_history", last_entry(offset));
+  Kokkos::parallel_for(
+      "kdem::history::gather_entries", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int k) {
+        const int from = order(k);
+        if (from < 0) return;
+        for (int d = 0; d < count(k) - first(k); ++d)
+          for (int c = 0; c < 3; ++c) history(offset(k) + d, c) = old_history(old_offset(from) + d, c);
+      });
+  list.partner_ids = ids;
+  list.count = count;
+  list.first_owned = first;
+  list.history_offset = offset;
+  list.history = history;
+  list.history_next = Vec3View();
+  list.history_index = Int2View();
+  list.neighbors = Int2View();
 }
 
 }  // namespace kdem

@@ -59,6 +59,8 @@ void compute_pair_forces_colored(const Particles& p, const Box& box, const Neigh
   auto nb = list.neighbors;
   auto count = list.count;
   auto first_owned = list.first_owned;
+  auto history_offset = list.history_offset;
+  auto history = list.history;  // owned slots, packed by rows: this sweep reads and writes it in order
   auto cell_start = cells.cell_start;
   auto sorted = cells.sorted;
   auto slabs = coloring.slabs;
@@ -83,11 +85,19 @@ void compute_pair_forces_colored(const Particles& p, const Box& box, const Neigh
             const RowOwner o = slot.owner<Friction>(i);
             Vec3 fi = {0.0, 0.0, 0.0};
             Vec3 lever_i = {0.0, 0.0, 0.0};
-            const int nj = count(i);
-            for (int k = first_owned(i); k < nj; ++k) {  // the pairs i owns
+            const int nj = count(i), k0 = first_owned(i);
+            const int entry0 = Friction ? history_offset(i) - k0 : 0;  // entry of slot k: entry0 + k
+            for (int k = k0; k < nj; ++k) {  // the pairs i owns
               const int j = nb(i, k);
+              Vec3 shear = Friction ? load3(history, entry0 + k) : Vec3{0.0, 0.0, 0.0};
               ContactForce cf;
-              if (!slot.evaluate<Friction>(o, i, k, j, cf)) continue;
+              if (!slot.evaluate<Friction>(o, i, k, j, shear, cf)) {
+                // Contact open: the history is deleted (written only when there is something to
+                // delete, which saves rewriting zeros every step).
+                if (Friction && PairSlotEvaluator::nonzero(shear)) store3(history, entry0 + k, {0.0, 0.0, 0.0});
+                continue;
+              }
+              if (Friction) store3(history, entry0 + k, shear);
               fi += cf.force;
               store3(f, j, load3(f, j) - cf.force);  // the reaction, written by the owner alone
               if (Friction) {

@@ -84,11 +84,7 @@ void Simulation::apply_order(const IntView& order) {
   healthy_at_step_ = -1;
   gather_particles(p_, order);
   if (wall_history_.extent(0) > 0) wall_history_ = gather_rows(wall_history_, order);
-  if (list_.partner_ids.extent(0) > 0) {
-    list_.partner_ids = gather_rows(list_.partner_ids, order);
-    list_.history = gather_rows(list_.history, order);
-    list_.count = gather_rows(list_.count, order);
-  }
+  if (list_.partner_ids.extent(0) > 0) gather_history_rows(list_, order);
   list_.neighbors = Int2View();  // indices are stale: the caller rebuilds
   list_.x_at_build = Vec3View();
 }
@@ -275,17 +271,15 @@ void Simulation::insert_particles(const HostParticles& added) {
   IntView order("insert_order", n1);
   Kokkos::parallel_for(
       "kdem::insert_order", Kokkos::RangePolicy<ExecSpace>(0, n1),
-      KOKKOS_LAMBDA(int i) { order(i) = i < n0 ? i : 0; });
-  const bool had_history = list_.partner_ids.extent(0) > 0;
-  if (wall_history_.extent(0) > 0) wall_history_ = gather_rows(wall_history_, order);
-  if (had_history) {
-    list_.partner_ids = gather_rows(list_.partner_ids, order);
-    list_.history = gather_rows(list_.history, order);
-    list_.count = gather_rows(list_.count, order);
-    auto cnt = list_.count;
+      KOKKOS_LAMBDA(int i) { order(i) = i < n0 ? i : -1; });
+  if (wall_history_.extent(0) > 0) {
+    IntView wall_order("insert_wall_order", n1);  // new rows copy row 0 and are then cleared
     Kokkos::parallel_for(
-        "kdem::insert_clear", Kokkos::RangePolicy<ExecSpace>(n0, n1), KOKKOS_LAMBDA(int i) { cnt(i) = 0; });
+        "kdem::insert_wall_order", Kokkos::RangePolicy<ExecSpace>(0, n1),
+        KOKKOS_LAMBDA(int i) { wall_order(i) = i < n0 ? i : 0; });
+    wall_history_ = gather_rows(wall_history_, wall_order);
   }
+  if (list_.partner_ids.extent(0) > 0) gather_history_rows(list_, order);
   if (wall_history_.extent(0) > 0)
     Kokkos::deep_copy(Kokkos::subview(wall_history_, Kokkos::make_pair(n0, n1), Kokkos::ALL, Kokkos::ALL), 0.0);
   p_ = to_device(merged);
@@ -373,15 +367,26 @@ EngineState Simulation::save_state() const {
   if (list_.partner_ids.extent(0) == static_cast<size_t>(p_.n)) {
     s.count = flatten<int>(list_.count);
     s.partner_ids = flatten<int>(list_.partner_ids);
-    s.history = flatten<double>(list_.history);
+    // The file keeps one history row per particle (n x capacity x 3), each slot in its own
+    // orientation: the owner's entry, and its negation in the partner's slot.
+    const size_t cap = static_cast<size_t>(list_.capacity);
+    s.history.assign(s.count.size() * cap * 3, 0.0);
+    auto fo = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list_.first_owned);
+    auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list_.history_offset);
+    auto hist = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list_.history);
+    const bool indexed = list_.history_index.extent(0) == s.count.size();
+    auto index = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list_.history_index);
+    for (size_t i = 0; i < s.count.size(); ++i)
+      for (int k = 0; k < s.count[i]; ++k) {
+        const bool own = k >= fo(i);
+        const int e = own ? off(i) + k - fo(i) : (indexed ? index(i, k) : -1);
+        if (e < 0) continue;
+        for (int c = 0; c < 3; ++c) s.history[(i * cap + k) * 3 + c] = own ? hist(e, c) : -hist(e, c);
+      }
     // Slots past a row's count are unused (never read, left uninitialised by the build): make them
     // canonical so that equal states compare and store equal.
-    const size_t cap = static_cast<size_t>(list_.capacity);
     for (size_t i = 0; i < s.count.size(); ++i)
-      for (size_t k = static_cast<size_t>(s.count[i]); k < cap; ++k) {
-        s.partner_ids[i * cap + k] = -1;
-        for (int c = 0; c < 3; ++c) s.history[(i * cap + k) * 3 + c] = 0.0;
-      }
+      for (size_t k = static_cast<size_t>(s.count[i]); k < cap; ++k) s.partner_ids[i * cap + k] = -1;
   }
   if (wall_history_.extent(0) > 0) s.wall_history = flatten<double>(wall_history_);
   return s;
@@ -419,10 +424,41 @@ void Simulation::restore_state(const EngineState& s) {
   if (friction_) {
     list_.count = IntView("neighbor_count", n);
     list_.partner_ids = Int2View("partner_ids", n, s.capacity);
-    list_.history = HistoryView("shear_history", n, s.capacity);
     fill_view(list_.count, s.count, "neighbour counts");
     fill_view(list_.partner_ids, s.partner_ids, "partner ids");
-    fill_view(list_.history, s.history, "pair history");
+    const size_t cap = static_cast<size_t>(s.capacity);
+    if (s.history.size() != static_cast<size_t>(n) * cap * 3) {
+      std::ostringstream m;
+      m << "restore_state: pair history holds " << s.history.size() << " values, " << n * cap * 3 << " expected";
+      throw std::invalid_argument(m.str());
+    }
+    // Pack the owned slots (partner id above the particle's own) of the saved rows.
+    list_.first_owned = IntView("first_owned", n);
+    auto first = Kokkos::create_mirror_view(list_.first_owned);
+    std::vector<int> owned_first(n);
+    int entries = 0;
+    for (int i = 0; i < n; ++i) {
+      if (s.count[i] < 0 || s.count[i] > s.capacity) {
+        std::ostringstream m;
+        m << "restore_state: neighbour count " << s.count[i] << " of particle " << i << " is outside [0, "
+          << s.capacity << "]";
+        throw std::invalid_argument(m.str());
+      }
+      int k = 0;
+      while (k < s.count[i] && s.partner_ids[i * cap + k] < s.particles.id(i)) ++k;
+      owned_first[i] = k;
+      first(i) = k;
+      entries += s.count[i] - k;
+    }
+    Kokkos::deep_copy(list_.first_owned, first);
+    list_.history_offset = owned_history_offsets(list_.first_owned, list_.count);
+    auto packed = Kokkos::create_mirror_view(Vec3View("shear_history", entries));
+    int e = 0;
+    for (int i = 0; i < n; ++i)
+      for (int k = owned_first[i]; k < s.count[i]; ++k, ++e)
+        for (int c = 0; c < 3; ++c) packed(e, c) = s.history[(i * cap + k) * 3 + c];
+    list_.history = Vec3View("shear_history", entries);
+    Kokkos::deep_copy(list_.history, packed);
   }
   // The list the saved run was using is the one built at x_at_build (rows are sorted by partner id,
   // so the build is deterministic); build it there, carrying the saved history over, then put the
