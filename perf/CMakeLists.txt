@@ -17,3 +17,12 @@ if(KDEM_BUILD_TESTS)
   add_test(NAME stability_tiny COMMAND kdem_stability --quick)
   set_tests_properties(stability_tiny PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
 endif()
+
+add_executable(kdem_bench_kernels bench_kernels.cpp)
+target_include_directories(kdem_bench_kernels PRIVATE ${CLI11_INCLUDE_DIR})
+target_link_libraries(kdem_bench_kernels PRIVATE kdem_core)
+if(KDEM_BUILD_TESTS)
+  add_test(NAME bench_kernels_tiny COMMAND kdem_bench_kernels --particles 400 --cell-particles 200 --cell-width 0.6
+                                            --settle-steps 500 --reps 3 --stream-elements 100000)
+  set_tests_properties(bench_kernels_tiny PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+endif()

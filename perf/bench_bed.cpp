@@ -9,22 +9,10 @@
 #include <fstream>
 
 #include "kdem/kokkos_session.hpp"
-#include "settled_bed_config.hpp"
-#include "kdem/runner.hpp"
-#include "kdem/scene.hpp"
 #include "kdem/simulation.hpp"
+#include "settled_bed.hpp"
 
 using namespace kdem;
-
-namespace {
-
-SceneConfig cell_config(int count, double width) {
-  SceneConfig c = settled_bed_config(count, width, 5);
-  c.reorder_every = 20;
-  return c;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"kdem benchmark: settled dense frictional bed"};
@@ -46,73 +34,20 @@ int main(int argc, char** argv) {
 
   KokkosSession kokkos(threads);
   {
-    // 1. Settle the cell.
-    SceneConfig c = cell_config(cell_count, cell_width);
-    auto walls = make_walls(c);
-    Kokkos::Timer t_settle;
-    HostParticles cell;
-    double cell_top = 0;
-        std::ifstream cached(cell_cache.empty() ? std::string("/nonexistent") : cell_cache);
-    if (cached) {
-      std::string line;
-      std::getline(cached, line);
-      std::vector<std::array<double, 12>> rows;
-      while (std::getline(cached, line)) {
-        std::array<double, 12> r{};
-        int id;
-        std::sscanf(line.c_str(), "%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &id, &r[0], &r[1], &r[2], &r[3], &r[4],
-                    &r[5], &r[6], &r[7], &r[8], &r[9], &r[10]);
-        rows.push_back(r);
-      }
-      cell = make_host_particles(static_cast<int>(rows.size()));
-      for (int i = 0; i < cell.n; ++i) {
-        cell.id(i) = i;
-        cell.radius(i) = rows[i][0];
-        cell.mass(i) = rows[i][1];
-        for (int d = 0; d < 3; ++d)
-          cell.x(i, d) = rows[i][2 + d], cell.v(i, d) = rows[i][5 + d], cell.omega(i, d) = rows[i][8 + d];
-        cell_top = std::max(cell_top, cell.x(i, 1) + cell.radius(i));
-      }
-      std::fprintf(stderr, "read settled cell of %d from %s\n", cell.n, cell_cache.c_str());
-    } else {
-      Simulation sim(engine_settings(c), to_device(insert_particles(c, walls)), walls);
-      sim.setup();
-      const int chunk = std::min(settle_steps, 10000);
-      while (sim.step_count() < settle_steps) {
-        sim.run(chunk);
-        if (sim.kinetic_energy() / cell_count < settle_ke) break;
-      }
-      cell = to_host(sim.particles());
-      std::fprintf(stderr, "settled cell of %d in %ld steps (%.1f s), kinetic energy per particle %.3g erg\n", cell.n,
-                   sim.step_count(), t_settle.seconds(), sim.kinetic_energy() / cell.n);
-      for (int i = 0; i < cell.n; ++i) cell_top = std::max(cell_top, cell.x(i, 1) + cell.radius(i));
-    }
-    if (!cached && !cell_cache.empty()) write_particles_csv(cell_cache, cell, engine_settings(c).box);
-    // 2. Tile it in x and z.
-    const int tiles = std::max(1, static_cast<int>(std::lround(static_cast<double>(target) / cell.n)));
-    int tx = std::max(1, static_cast<int>(std::floor(std::sqrt(static_cast<double>(tiles)))));
-    int tz = std::max(1, (tiles + tx - 1) / tx);
-    HostParticles bed = make_host_particles(cell.n * tx * tz);
-    int k = 0;
-    for (int a = 0; a < tx; ++a)
-      for (int b = 0; b < tz; ++b)
-        for (int i = 0; i < cell.n; ++i, ++k) {
-          bed.id(k) = k + 1;
-          bed.radius(k) = cell.radius(i);
-          bed.mass(k) = cell.mass(i);
-          const double wx = cell.x(i, 0) - cell_width * std::floor(cell.x(i, 0) / cell_width);
-          const double wz = cell.x(i, 2) - cell_width * std::floor(cell.x(i, 2) / cell_width);
-          bed.x(k, 0) = wx + a * cell_width;
-          bed.x(k, 1) = cell.x(i, 1);
-          bed.x(k, 2) = wz + b * cell_width;
-          for (int d = 0; d < 3; ++d) bed.v(k, d) = cell.v(i, d), bed.omega(k, d) = cell.omega(i, d);
-        }
-    EngineSettings s = engine_settings(c);
-    s.box.hi[0] = tx * cell_width;
-    s.box.hi[2] = tz * cell_width;
-    s.box.hi[1] = cell_top + 0.5;
+    SettledBedOptions bed_options;
+    bed_options.target = target;
+    bed_options.cell_count = cell_count;
+    bed_options.cell_width = cell_width;
+    bed_options.settle_steps = settle_steps;
+    bed_options.settle_ke = settle_ke;
+    bed_options.cell_cache = cell_cache;
+    const SettledBed settled = make_settled_bed(bed_options);
+    const HostParticles& bed = settled.particles;
+    const EngineSettings& s = settled.settings;
+    const auto& walls = settled.walls;
     std::printf("bed: %d particles (%d x %d tiles of %d), box %.2f x %.2f x %.2f cm, friction mu = 0.5, dt = 1e-6 s, skin = %.3g cm\n",
-                bed.n, tx, tz, cell.n, s.box.hi[0], s.box.hi[1], s.box.hi[2], s.skin);
+                bed.n, settled.tiles_x, settled.tiles_z, settled.cell_count, s.box.hi[0], s.box.hi[1], s.box.hi[2],
+                s.skin);
 
     if (!lammps_data.empty()) {
       std::ofstream f(lammps_data);

@@ -100,6 +100,10 @@ class Simulation {
     return p_;
   }
   const NeighborList& neighbor_list() const { return list_; }
+  // The cells as binned at the last neighbour build, and the colored sweep's slab schedule (for
+  // benchmarks that drive the kernels one by one).
+  const CellList& cell_list() const { return cells_; }
+  const SlabColoring& slab_coloring() const { return coloring_; }
   const HistoryView& wall_history() const { return wall_history_; }
   const std::vector<PlaneWall>& walls() const { return walls_host_; }
   const EngineSettings& settings() const { return s_; }

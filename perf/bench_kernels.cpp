@@ -1,0 +1,212 @@
+// Kernel microbenchmarks on the settled dense bed (settled_bed.hpp): each kernel of a step is called
+// on its own, many times on the same state, with a fence around each call, and reported as
+// seconds per call (median and best) and particle-steps per second. Also measures this machine's
+// memory bandwidth with a STREAM-style triad, against which the kernels' bytes per particle-step
+// (docs/performance.md) are read.
+//
+// The median of many short calls is far less sensitive to the slow drifts of a shared machine than
+// one long run; kernels are interleaved round by round, so a drift hits them all alike.
+#include <CLI/CLI.hpp>
+#include <Kokkos_Timer.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "kdem/contact_virial.hpp"
+#include "kdem/health.hpp"
+#include "kdem/integrate.hpp"
+#include "kdem/kokkos_session.hpp"
+#include "kdem/pair_forces.hpp"
+#include "kdem/pair_forces_colored.hpp"
+#include "kdem/polar_sampling.hpp"
+#include "kdem/simulation.hpp"
+#include "settled_bed.hpp"
+
+using namespace kdem;
+
+namespace {
+
+struct Kernel {
+  std::string name;
+  std::string what;
+  std::function<void()> call;
+  std::vector<double> seconds;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+// a(i) = b(i) + s c(i) over arrays far larger than the caches: 3 x 8 bytes moved per element
+// (write-allocate traffic not counted, as in STREAM). Returns the best of `reps` in GB/s.
+double stream_triad_gbs(long n, int reps) {
+  Kokkos::View<double*, MemSpace> a("triad_a", n), b("triad_b", n), c("triad_c", n);
+  Kokkos::deep_copy(b, 1.0);
+  Kokkos::deep_copy(c, 2.0);
+  const double s = 3.0;
+  double best = 0.0;
+  for (int r = 0; r < reps; ++r) {
+    Kokkos::fence();
+    Kokkos::Timer t;
+    Kokkos::parallel_for(
+        "kdem::stream_triad", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(long i) { a(i) = b(i) + s * c(i); });
+    Kokkos::fence();
+    best = std::max(best, 3.0 * 8.0 * n / t.seconds() / 1e9);
+  }
+  return best;
+}
+
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"kdem kernel microbenchmarks on the settled dense bed"};
+  SettledBedOptions bed_options;
+  int reps = 50, threads = 0, block = 4;
+  std::vector<std::string> only;
+  long stream_elements = 1L << 25;  // 3 x 256 MiB
+  app.add_option("--particles", bed_options.target, "Approximate particles in the bed (tiles of the settled cell)");
+  app.add_option("--cell-particles", bed_options.cell_count, "Particles in the periodic cell that is settled and tiled");
+  app.add_option("--cell-width", bed_options.cell_width, "Width of the periodic cell in x and z [cm]");
+  app.add_option("--settle-steps", bed_options.settle_steps, "Most steps to settle the cell");
+  app.add_option("--cell-cache", bed_options.cell_cache,
+                 "Settled cell file: read it if it exists (for the same cell options), else write it");
+  app.add_option("--reps", reps, "Timed calls of each kernel")->check(CLI::PositiveNumber);
+  app.add_option("--stream-elements", stream_elements, "Elements per STREAM triad array (0: skip the triad)");
+  app.add_option("--block", block, "Calls in a row per kernel and round (the first is not timed)")
+      ->check(CLI::Range(2, 1000));
+  app.add_option("--only", only, "Run only these kernels (names as printed)");
+  app.add_option("--threads", threads, "Threads (default: all)");
+  CLI11_PARSE(app, argc, argv);
+
+  KokkosSession kokkos(threads);
+  {
+    const SettledBed bed = make_settled_bed(bed_options);
+    const int n = bed.particles.n;
+    Simulation sim(bed.settings, to_device(bed.particles), bed.walls);
+    sim.setup();
+    sim.run(20);
+    sim.rebuild_neighbors(false);  // cells and list current: every kernel below sees the same build
+    const EngineSettings& s = sim.settings();
+    const Particles& p = sim.particles();
+    const NeighborList& list = sim.neighbor_list();
+    const CellList& cells = sim.cell_list();
+    const SlabColoring& coloring = sim.slab_coloring();
+
+    WallView walls("bench_walls", sim.walls().size());
+    {
+      auto h = Kokkos::create_mirror_view(walls);
+      for (size_t w = 0; w < sim.walls().size(); ++w) h(w) = sim.walls()[w];
+      Kokkos::deep_copy(walls, h);
+    }
+    const int nwalls = static_cast<int>(sim.walls().size());
+    WallCandidates candidates;
+    find_wall_candidates(p, walls, nwalls, s.skin, candidates);
+    const HistoryView& wall_history = sim.wall_history();
+
+    // A list without history for the frictionless variant (same pairs).
+    NeighborList list_frictionless;
+    list_frictionless.skin = s.skin;
+    build_neighbor_list(list_frictionless, p, s.box, cells, false);
+
+    // Field sampling on an (r, theta) grid about the origin covering the bed.
+    VirialView virial("bench_virial", n);
+    PolarGridSpec grid;
+    grid.dr = 0.2;
+    grid.nr = 60;
+    grid.ntheta = 9;
+    grid.dtheta = 0.5 * M_PI / grid.ntheta;
+    grid.theta_min = 0.0;
+    grid.y_min = 0.0;
+    IntView bin("bench_bin", n);
+    FieldRowView rows("bench_rows", n);
+    BinSumView bin_sums("bench_bin_sums", grid.nr * grid.ntheta);
+    BinSortScratch scratch;
+
+    std::vector<Kernel> kernels;
+    kernels.push_back({"step", "whole step (Simulation::step)", [&] { sim.step(); }, {}});
+    // The neighbour build runs on its own copy of the particles and lists, so that it cannot touch
+    // the engine's list (whose history rows must stay matched to their partners).
+    const Particles p_copy = to_device(to_host(p));
+    CellList cells_copy;
+    NeighborList list_copy;
+    list_copy.skin = s.skin;
+    const CellGrid grid_copy = make_cell_grid(s.box, 2.0 * sim.max_radius() + s.skin, 2L * n + 1024);
+    kernels.push_back({"neighbor", "cells + Verlet list, history carried", [&] {
+                         cells_copy.build(p_copy, s.box, grid_copy);
+                         build_neighbor_list(list_copy, p_copy, s.box, cells_copy, true);
+                       }, {}});
+    kernels.push_back({"pair_colored", "pair forces, friction, colored sweep (CPU default)", [&] {
+                         compute_pair_forces_colored<true>(p, s.box, list, cells, coloring, s.contact, s.gravity, s.dt,
+                                                           true);
+                       }, {}});
+    kernels.push_back({"pair_colored_nf", "pair forces, frictionless, colored sweep", [&] {
+                         compute_pair_forces_colored<false>(p, s.box, list_frictionless, cells, coloring, s.contact,
+                                                            s.gravity, s.dt, true);
+                       }, {}});
+    // The full-list kernel swaps the list's history buffers: it runs on its own copy of them.
+    NeighborList list_full = list;
+    list_full.history = Vec3View("bench_history", list.history.extent(0));
+    Kokkos::deep_copy(list_full.history, list.history);
+    kernels.push_back({"pair_full", "pair forces, friction, full list (GPU default)", [&] {
+                         compute_pair_forces<true>(p, s.box, list_full, s.contact, s.gravity, s.dt, true);
+                       }, {}});
+    kernels.push_back({"walls", "wall forces, candidates only", [&] {
+                         add_wall_forces<true>(p, walls, nwalls, candidates, wall_history, s.dt, true);
+                       }, {}});
+    kernels.push_back({"integrate", "both velocity-Verlet half steps", [&] {
+                         initial_integrate<true>(p, s.dt, list.x_at_build);
+                         final_integrate<true>(p, s.dt);
+                       }, {}});
+    kernels.push_back({"health", "stability scan", [&] {
+                         scan_health(p, s.box, list, walls, nwalls, candidates);
+                       }, {}});
+    kernels.push_back({"sampling", "contact virial + (r, theta) bins", [&] {
+                         pair_contact_virial<true>(p, s.box, list, s.contact, s.dt, virial);
+                         polar_contributions(p, virial, grid, bin, rows);
+                         accumulate_bins(bin, rows, grid.nr * grid.ntheta, scratch, bin_sums, p.id);
+                       }, {}});
+
+    if (!only.empty()) {
+      std::vector<Kernel> chosen;
+      for (const auto& name : only) {
+        auto it = std::find_if(kernels.begin(), kernels.end(), [&](const Kernel& k) { return k.name == name; });
+        if (it == kernels.end()) {
+          std::fprintf(stderr, "--only: no kernel named '%s'\n", name.c_str());
+          return 2;
+        }
+        chosen.push_back(*it);
+      }
+      kernels = chosen;
+    }
+    // Rounds of `block` calls per kernel: the first call of a block warms the caches with that
+    // kernel's data (as the previous step would) and is not timed; rounds interleave the kernels.
+    const int rounds = (reps + block - 2) / (block - 1);
+    for (int r = 0; r < rounds; ++r)
+      for (auto& k : kernels)
+        for (int b = 0; b < block; ++b) {
+          Kokkos::fence();
+          Kokkos::Timer t;
+          k.call();
+          Kokkos::fence();
+          if (b > 0 && static_cast<int>(k.seconds.size()) < reps) k.seconds.push_back(t.seconds());
+        }
+
+    std::printf("bed: %d particles, neighbour capacity %d, threads: %d (%s), %d calls each\n", n, list.capacity,
+                ExecSpace().concurrency(), ExecSpace::name(), reps);
+    std::printf("%-16s %12s %12s %18s  %s\n", "kernel", "median [s]", "best [s]", "particle-steps/s", "what");
+    for (const auto& k : kernels) {
+      const double med = median(k.seconds);
+      const double best = *std::min_element(k.seconds.begin(), k.seconds.end());
+      std::printf("%-16s %12.4g %12.4g %18.4g  %s\n", k.name.c_str(), med, best, n / med, k.what.c_str());
+    }
+    if (stream_elements > 0)
+      std::printf("stream triad: %.1f GB/s (best of 10, %ld elements per array)\n",
+                  stream_triad_gbs(stream_elements, 10), stream_elements);
+  }
+  return 0;
+}
