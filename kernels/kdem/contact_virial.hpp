@@ -43,7 +43,7 @@ void pair_contact_virial(const Particles& p, const Box& box, const NeighborList&
   auto images = list.images;
   auto count = list.count;
   auto history = list.history;
-  auto history_offset = list.history_offset;
+  auto owned_offset = list.owned_offset;
   auto first_owned = list.first_owned;
   const Box b = box;
   const HookeParams c = hp;
@@ -64,7 +64,7 @@ void pair_contact_virial(const Particles& p, const Box& box, const NeighborList&
           const double meff = mass(a) * mass(o) / (mass(a) + mass(o));
           Vec3 shear = {0.0, 0.0, 0.0}, w_sum = {0.0, 0.0, 0.0};
           if (Friction) {
-            shear = load3(history, history_offset(a) + s - first_owned(a));
+            shear = load3(history, owned_offset(a) + s - first_owned(a));
             w_sum = radius(a) * load3(omega, a) + radius(o) * load3(omega, o);
           }
           const ContactForce cf = hooke_history_contact<Friction>(c, del, rsq, radsum, load3(v, a) - load3(v, o),

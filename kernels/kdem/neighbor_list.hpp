@@ -23,9 +23,12 @@ struct NeighborList {
   Int2View partner_ids;  // (n, capacity) global id of each slot's partner; empty if frictionless
   IntView first_owned;   // first slot whose partner has a higher id: slots k >= first_owned(i)
                          // are the pairs particle i owns (rows are sorted by partner id)
-  // Shear history of the owned slots, packed by rows (pair_history.hpp); all empty if frictionless.
-  IntView history_offset;  // (n + 1) first entry of row i's owned slots
-  Vec3View history;        // (owned slots) shear displacement in the owner's orientation
+  // The owned slots packed by rows (pair_history.hpp): row i's owned slot k is entry
+  // owned_offset(i) + k - first_owned(i). The colored CPU sweep reads only these, as dense streams.
+  IntView owned_offset;    // (n + 1) first entry of row i's owned slots
+  Int2View owned_pairs;    // (entries, 2) partner index and periodic image of each owned slot
+  // Shear history, once per pair (empty if frictionless).
+  Vec3View history;        // (entries) shear displacement in the owner's orientation
   Int2View history_index;  // (n, capacity) the entry of each slot's pair, from either side
   Vec3View history_next;   // the full-list kernel's second buffer (allocated by it)
   Vec3View x_at_build;   // positions at the last build, for the displacement criterion
@@ -135,11 +138,11 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
   IntView old_count, old_first, old_offset;
   Vec3View old_history;
   if (keep_history && list.partner_ids.extent(0) == static_cast<size_t>(n) &&
-      list.history_offset.extent(0) == static_cast<size_t>(n) + 1) {
+      list.owned_offset.extent(0) == static_cast<size_t>(n) + 1) {
     old_ids = list.partner_ids;
     old_count = list.count;
     old_first = list.first_owned;
-    old_offset = list.history_offset;
+    old_offset = list.owned_offset;
     old_history = list.history;
   }
 
@@ -172,9 +175,27 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
         });
   }
 
+  list.owned_offset = owned_slot_offsets(list.first_owned, list.count);
+  const int entries = last_entry(list.owned_offset);
+  list.owned_pairs = Int2View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "owned_pairs"), entries, 2);
+  {
+    auto nb = list.neighbors;
+    auto images = list.images;
+    auto cnt = list.count;
+    auto first = list.first_owned;
+    auto offset = list.owned_offset;
+    auto pairs = list.owned_pairs;
+    Kokkos::parallel_for(
+        "kdem::neighbors::owned_pairs", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
+          for (int k = first(i); k < cnt(i); ++k) {
+            pairs(offset(i) + k - first(i), 0) = nb(i, k);
+            pairs(offset(i) + k - first(i), 1) = images(i, k);
+          }
+        });
+  }
+
   if (keep_history) {
-    list.history_offset = owned_history_offsets(list.first_owned, list.count);
-    list.history = Vec3View("shear_history", last_entry(list.history_offset));
+    list.history = Vec3View("shear_history", entries);
     list.history_next = Vec3View();
     list.partner_ids = Int2View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "partner_ids"), n, list.capacity);
     list.history_index = Int2View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "history_index"), n, list.capacity);
@@ -182,7 +203,7 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
     auto nb = list.neighbors;
     auto cnt = list.count;
     auto first = list.first_owned;
-    auto offset = list.history_offset;
+    auto offset = list.owned_offset;
     auto id = p.id;
     auto hist = list.history;
     auto pids = list.partner_ids;
@@ -216,7 +237,6 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
           }
         });
   } else {
-    list.history_offset = IntView();
     list.history = Vec3View();
     list.history_next = Vec3View();
     list.history_index = Int2View();
@@ -240,7 +260,7 @@ inline void gather_history_rows(NeighborList& list, const IntView& order) {
   auto old_ids = list.partner_ids;
   auto old_count = list.count;
   auto old_first = list.first_owned;
-  auto old_offset = list.history_offset;
+  auto old_offset = list.owned_offset;
   auto old_history = list.history;
   Kokkos::parallel_for(
       "kdem::history::gather_rows", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int k) {
@@ -250,7 +270,7 @@ inline void gather_history_rows(NeighborList& list, const IntView& order) {
         first(k) = old_first(from);
         for (int a = 0; a < count(k); ++a) ids(k, a) = old_ids(from, a);
       });
-  IntView offset = owned_history_offsets(first, count);
+  IntView offset = owned_slot_offsets(first, count);
   Vec3View history("shear_history", last_entry(offset));
   Kokkos::parallel_for(
       "kdem::history::gather_entries", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int k) {
@@ -262,10 +282,11 @@ inline void gather_history_rows(NeighborList& list, const IntView& order) {
   list.partner_ids = ids;
   list.count = count;
   list.first_owned = first;
-  list.history_offset = offset;
+  list.owned_offset = offset;
   list.history = history;
   list.history_next = Vec3View();
   list.history_index = Int2View();
+  list.owned_pairs = Int2View();
   list.neighbors = Int2View();
 }
 

@@ -17,10 +17,11 @@ namespace kdem {
 template <bool Friction>
 void compute_pair_forces(const Particles& p, const Box& box, NeighborList& list, const HookeParams& hp,
                          const Vec3& gravity, double dt, bool update_history) {
-  const PairSlotEvaluator slot(p, list, box, hp, dt, update_history);
+  const PairSlotEvaluator slot(p, box, hp, dt, update_history);
   auto f = p.f;
   auto torque = p.torque;
   auto nb = list.neighbors;
+  auto images = list.images;
   auto count = list.count;
   auto first_owned = list.first_owned;
   auto history_index = list.history_index;
@@ -46,7 +47,7 @@ void compute_pair_forces(const Particles& p, const Box& box, NeighborList& list,
           Vec3 shear = {0.0, 0.0, 0.0};
           if (Friction && entry >= 0) shear = own ? load3(history, entry) : -load3(history, entry);
           ContactForce cf;
-          const bool touching = slot.evaluate<Friction>(o, i, k, nb(i, k), shear, cf);
+          const bool touching = slot.evaluate<Friction>(o, nb(i, k), images(i, k), shear, cf);
           if (write_history && own && entry >= 0)
             store3(history_next, entry, touching ? shear : Vec3{0.0, 0.0, 0.0});
           if (!touching) continue;

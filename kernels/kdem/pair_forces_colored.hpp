@@ -51,16 +51,15 @@ template <bool Friction>
 void compute_pair_forces_colored(const Particles& p, const Box& box, const NeighborList& list, const CellList& cells,
                                  const SlabColoring& coloring, const HookeParams& hp, const Vec3& gravity, double dt,
                                  bool update_history) {
-  const PairSlotEvaluator slot(p, list, box, hp, dt, update_history);
+  const PairSlotEvaluator slot(p, box, hp, dt, update_history);
   auto f = p.f;
   auto torque = p.torque;
   auto mass = p.mass;
   auto radius = p.radius;
-  auto nb = list.neighbors;
-  auto count = list.count;
-  auto first_owned = list.first_owned;
-  auto history_offset = list.history_offset;
-  auto history = list.history;  // owned slots, packed by rows: this sweep reads and writes it in order
+  // The owned slots, packed by rows: this sweep reads them (and writes their history) in order.
+  auto owned_offset = list.owned_offset;
+  auto pairs = list.owned_pairs;
+  auto history = list.history;
   auto cell_start = cells.cell_start;
   auto sorted = cells.sorted;
   auto slabs = coloring.slabs;
@@ -85,19 +84,18 @@ void compute_pair_forces_colored(const Particles& p, const Box& box, const Neigh
             const RowOwner o = slot.owner<Friction>(i);
             Vec3 fi = {0.0, 0.0, 0.0};
             Vec3 lever_i = {0.0, 0.0, 0.0};
-            const int nj = count(i), k0 = first_owned(i);
-            const int entry0 = Friction ? history_offset(i) - k0 : 0;  // entry of slot k: entry0 + k
-            for (int k = k0; k < nj; ++k) {  // the pairs i owns
-              const int j = nb(i, k);
-              Vec3 shear = Friction ? load3(history, entry0 + k) : Vec3{0.0, 0.0, 0.0};
+            const int e_end = owned_offset(i + 1);
+            for (int e = owned_offset(i); e < e_end; ++e) {  // the pairs i owns
+              const int j = pairs(e, 0);
+              Vec3 shear = Friction ? load3(history, e) : Vec3{0.0, 0.0, 0.0};
               ContactForce cf;
-              if (!slot.evaluate<Friction>(o, i, k, j, shear, cf)) {
+              if (!slot.evaluate<Friction>(o, j, pairs(e, 1), shear, cf)) {
                 // Contact open: the history is deleted (written only when there is something to
                 // delete, which saves rewriting zeros every step).
-                if (Friction && PairSlotEvaluator::nonzero(shear)) store3(history, entry0 + k, {0.0, 0.0, 0.0});
+                if (Friction && PairSlotEvaluator::nonzero(shear)) store3(history, e, {0.0, 0.0, 0.0});
                 continue;
               }
-              if (Friction) store3(history, entry0 + k, shear);
+              if (Friction) store3(history, e, shear);
               fi += cf.force;
               store3(f, j, load3(f, j) - cf.force);  // the reaction, written by the owner alone
               if (Friction) {

@@ -1,7 +1,7 @@
 #pragma once
 // Tangential contact history, stored once per pair in its owner's orientation (the owner is the
 // member with the lower id, which keeps it across rebuilds and reorderings), packed row after row:
-// row i's owned slots k in [first_owned(i), count(i)) live at history(history_offset(i) + k -
+// row i's owned slots k in [first_owned(i), count(i)) live at history(owned_offset(i) + k -
 // first_owned(i)). The partner's copy is exactly the negation (the contact law is antisymmetric), so
 // it is not stored.
 //
@@ -40,9 +40,9 @@ KOKKOS_INLINE_FUNCTION int find_slot(const Int2View& nb, const IntView& count, c
 }
 
 // offset(i) = owned slots of the rows before i; offset(n) = all of them.
-inline IntView owned_history_offsets(const IntView& first_owned, const IntView& count) {
+inline IntView owned_slot_offsets(const IntView& first_owned, const IntView& count) {
   const int n = static_cast<int>(count.extent(0));
-  IntView offset(Kokkos::view_alloc(Kokkos::WithoutInitializing, "history_offset"), n + 1);
+  IntView offset(Kokkos::view_alloc(Kokkos::WithoutInitializing, "owned_offset"), n + 1);
   Kokkos::parallel_scan(
       "kdem::history::offsets", Kokkos::RangePolicy<ExecSpace>(0, n + 1),
       KOKKOS_LAMBDA(int i, int& running, bool final) {
@@ -64,11 +64,11 @@ using PairHistoryMap = std::map<std::pair<int, int>, std::array<double, 3>>;
 template <class List>
 PairHistoryMap pair_history_by_ids(const List& l, const IntView& id, bool include_zero = false) {
   PairHistoryMap out;
-  if (l.history.extent(0) == 0 && l.history_offset.extent(0) == 0) return out;
+  if (l.history.extent(0) == 0 && l.owned_offset.extent(0) == 0) return out;
   auto h_id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), id);
   auto cnt = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), l.count);
   auto fo = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), l.first_owned);
-  auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), l.history_offset);
+  auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), l.owned_offset);
   auto pid = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), l.partner_ids);
   auto hist = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), l.history);
   for (size_t i = 0; i < cnt.extent(0); ++i)

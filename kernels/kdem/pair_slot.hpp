@@ -17,16 +17,14 @@ struct RowOwner {
 struct PairSlotEvaluator {
   Vec3View x, v, omega;
   ScalarView radius, mass;
-  Int2View neighbors, images;
   Box box;
   HookeParams contact;
   double dt;
   bool update_history;
 
-  PairSlotEvaluator(const Particles& p, const NeighborList& list, const Box& b, const HookeParams& c, double step,
-                    bool update)
-      : x(p.x), v(p.v), omega(p.omega), radius(p.radius), mass(p.mass), neighbors(list.neighbors),
-        images(list.images), box(b), contact(c), dt(step), update_history(update) {}
+  PairSlotEvaluator(const Particles& p, const Box& b, const HookeParams& c, double step, bool update)
+      : x(p.x), v(p.v), omega(p.omega), radius(p.radius), mass(p.mass), box(b), contact(c), dt(step),
+        update_history(update) {}
 
   template <bool Friction>
   KOKKOS_INLINE_FUNCTION RowOwner owner(int i) const {
@@ -34,12 +32,13 @@ struct PairSlotEvaluator {
     return {load3(x, i), load3(v, i), Friction ? r * load3(omega, i) : Vec3{0.0, 0.0, 0.0}, r, mass(i)};
   }
 
-  // Slot k of row i, whose partner is j, with the pair's shear in i's orientation (advanced in place
+  // The pair of i (data in o) and j, with the stored periodic image, and the pair's shear in i's
+  // orientation (advanced in place
   // when update_history). Returns false for an open contact, whose history the caller deletes;
   // otherwise fills the force on i and the torque lever (torque = -r lever on both members).
   template <bool Friction>
-  KOKKOS_INLINE_FUNCTION bool evaluate(const RowOwner& o, int i, int k, int j, Vec3& shear, ContactForce& out) const {
-    const Vec3 del = box.apply_image(o.x - load3(x, j), images(i, k));
+  KOKKOS_INLINE_FUNCTION bool evaluate(const RowOwner& o, int j, int image, Vec3& shear, ContactForce& out) const {
+    const Vec3 del = box.apply_image(o.x - load3(x, j), image);
     const double rsq = dot(del, del);
     const double rj = radius(j);
     const double radsum = o.r + rj;
