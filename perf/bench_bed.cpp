@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   double settle_ke = 1e-5;  // erg per particle: speeds ~0.1 cm/s
   double cell_width = 1.2;
   std::string lammps_data, cell_cache;
+  bool kernel_times = true;
   app.add_option("--particles", target, "Approximate particles in the bed (tiles of the settled cell)");
   app.add_option("--cell-particles", cell_count, "Particles in the periodic cell that is settled and tiled");
   app.add_option("--cell-width", cell_width, "Width of the periodic cell in x and z [cm]");
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   app.add_option("--lammps-data", lammps_data, "Write the bed as a LAMMPS data file (atom_style sphere)");
   app.add_option("--cell-cache", cell_cache,
                  "Settled cell file: read it if it exists (for the same cell options), else write it");
+  app.add_flag("!--no-kernel-times", kernel_times, "Skip the second, profiled pass that times each kernel");
   CLI11_PARSE(app, argc, argv);
 
   KokkosSession kokkos(threads);
@@ -77,14 +79,18 @@ int main(int argc, char** argv) {
     const double wall = timer.seconds();
     const double rate = double(bed.n) * steps / wall;
     const int builds = sim.neighbor_list().builds - builds0;
+    std::printf("threads: %d (%s)\n", ExecSpace().concurrency(), ExecSpace::name());
+    std::printf("neighbour builds: %d in %d steps; neighbour capacity %d\n", builds, steps, sim.neighbor_list().capacity);
+    if (!kernel_times) {
+      std::printf("kdem whole step: %.4g particle-steps/s (%d particles, %d steps, %.3f s)\n", rate, bed.n, steps, wall);
+      return 0;
+    }
     sim.set_profiling(true);
     timer.reset();
     sim.run(steps);
     const double wall_prof = timer.seconds();
     const KernelTimes& kt = sim.kernel_times();
     const double ps = double(bed.n) * steps;
-    std::printf("threads: %d (%s)\n", ExecSpace().concurrency(), ExecSpace::name());
-    std::printf("neighbour builds: %d in %d steps; neighbour capacity %d\n", builds, steps, sim.neighbor_list().capacity);
     std::printf("kernel        seconds   share   particle-steps/s\n");
     const double parts[4] = {kt.neighbor, kt.pair, kt.wall, kt.integrate};
     const char* names[4] = {"neighbor", "pair", "wall", "integrate"};

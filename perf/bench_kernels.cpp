@@ -113,12 +113,13 @@ int main(int argc, char** argv) {
     list_frictionless.skin = s.skin;
     build_neighbor_list(list_frictionless, p, s.box, cells, false);
 
-    // Field sampling on an (r, theta) grid about the origin covering the bed.
+    // Field sampling on an (r, theta) grid about the origin covering the bed, with bins of about a
+    // hundred particles, as in the hopper's fields.
     VirialView virial("bench_virial", n);
     PolarGridSpec grid;
     grid.dr = 0.2;
     grid.nr = 60;
-    grid.ntheta = 9;
+    grid.ntheta = 90;
     grid.dtheta = 0.5 * M_PI / grid.ntheta;
     grid.theta_min = 0.0;
     grid.y_min = 0.0;
@@ -127,8 +128,22 @@ int main(int argc, char** argv) {
     BinSumView bin_sums("bench_bin_sums", grid.nr * grid.ntheta);
     BinSortScratch scratch;
 
+    // The same bed as scenes that need less: what the engine skips, measured (a few hundred steps
+    // of a frictionless or unsupported bed are as good a timing load as the settled one).
+    EngineSettings frictionless_settings = bed.settings;
+    frictionless_settings.contact.mu = 0.0;
+    std::vector<PlaneWall> frictionless_walls = bed.walls;
+    for (auto& w : frictionless_walls) w.contact.mu = 0.0;
+    Simulation sim_frictionless(frictionless_settings, to_device(to_host(p)), frictionless_walls);
+    sim_frictionless.setup();
+    Simulation sim_no_walls(bed.settings, to_device(to_host(p)), {});
+    sim_no_walls.setup();
+
     std::vector<Kernel> kernels;
     kernels.push_back({"step", "whole step (Simulation::step)", [&] { sim.step(); }, {}});
+    kernels.push_back({"step_frictionless", "whole step, mu = 0: no history, no rotation",
+                       [&] { sim_frictionless.step(); }, {}});
+    kernels.push_back({"step_no_walls", "whole step without the floor: no wall kernel", [&] { sim_no_walls.step(); }, {}});
     // The neighbour build runs on its own copy of the particles and lists, so that it cannot touch
     // the engine's list (whose history rows must stay matched to their partners).
     const Particles p_copy = to_device(to_host(p));
@@ -196,6 +211,22 @@ int main(int argc, char** argv) {
           if (b > 0 && static_cast<int>(k.seconds.size()) < reps) k.seconds.push_back(t.seconds());
         }
 
+    // Pairs the colored sweep visits, and how many of them touch (for bytes and flops per step).
+    int touching = 0;
+    {
+      auto h = to_host(p);
+      auto offset = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list.owned_offset);
+      auto pairs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list.owned_pairs);
+      for (int i = 0; i < n; ++i)
+        for (int e = offset(i); e < offset(i + 1); ++e) {
+          const int j = pairs(e, 0);
+          Vec3 d = s.box.apply_image({h.x(i, 0) - h.x(j, 0), h.x(i, 1) - h.x(j, 1), h.x(i, 2) - h.x(j, 2)}, pairs(e, 1));
+          const double rs = h.radius(i) + h.radius(j);
+          if (dot(d, d) < rs * rs) ++touching;
+        }
+      std::printf("owned pairs per particle: %.3f listed, %.3f touching\n", double(offset(n)) / n,
+                  double(touching) / n);
+    }
     std::printf("bed: %d particles, neighbour capacity %d, threads: %d (%s), %d calls each\n", n, list.capacity,
                 ExecSpace().concurrency(), ExecSpace::name(), reps);
     std::printf("%-16s %12s %12s %18s  %s\n", "kernel", "median [s]", "best [s]", "particle-steps/s", "what");

@@ -372,7 +372,7 @@ EngineState Simulation::save_state() const {
     const size_t cap = static_cast<size_t>(list_.capacity);
     s.history.assign(s.count.size() * cap * 3, 0.0);
     auto fo = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list_.first_owned);
-    auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list_.history_offset);
+    auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list_.owned_offset);
     auto hist = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list_.history);
     const bool indexed = list_.history_index.extent(0) == s.count.size();
     auto index = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list_.history_index);
@@ -451,7 +451,7 @@ void Simulation::restore_state(const EngineState& s) {
       entries += s.count[i] - k;
     }
     Kokkos::deep_copy(list_.first_owned, first);
-    list_.history_offset = owned_history_offsets(list_.first_owned, list_.count);
+    list_.owned_offset = owned_slot_offsets(list_.first_owned, list_.count);
     auto packed = Kokkos::create_mirror_view(Vec3View("shear_history", entries));
     int e = 0;
     for (int i = 0; i < n; ++i)
