@@ -64,7 +64,7 @@ void pair_contact_virial(const Particles& p, const Box& box, const NeighborList&
           const double meff = mass(a) * mass(o) / (mass(a) + mass(o));
           Vec3 shear = {0.0, 0.0, 0.0}, w_sum = {0.0, 0.0, 0.0};
           if (Friction) {
-            shear = load3(history, owned_offset(a) + s - first_owned(a));
+            shear = load3(history, owned_entry(owned_offset, first_owned, a, s));
             w_sum = radius(a) * load3(omega, a) + radius(o) * load3(omega, o);
           }
           const ContactForce cf = hooke_history_contact<Friction>(c, del, rsq, radsum, load3(v, a) - load3(v, o),

@@ -188,8 +188,9 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
     Kokkos::parallel_for(
         "kdem::neighbors::owned_pairs", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
           for (int k = first(i); k < cnt(i); ++k) {
-            pairs(offset(i) + k - first(i), 0) = nb(i, k);
-            pairs(offset(i) + k - first(i), 1) = images(i, k);
+            const int e = owned_entry(offset, first, i, k);
+            pairs(e, 0) = nb(i, k);
+            pairs(e, 1) = images(i, k);
           }
         });
   }
@@ -218,7 +219,7 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
             const int pid = pids(i, k);
             while (o < on && old_ids(i, o) < pid) ++o;
             if (o < on && old_ids(i, o) == pid) {
-              const int from = old_offset(i) + o - old_first(i), to = offset(i) + k - first(i);
+              const int from = owned_entry(old_offset, old_first, i, o), to = owned_entry(offset, first, i, k);
               for (int c = 0; c < 3; ++c) hist(to, c) = old_history(from, c);
             }
           }
@@ -228,11 +229,11 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
         "kdem::neighbors::history_index", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
           for (int k = 0; k < cnt(i); ++k) {
             if (k >= first(i)) {
-              index(i, k) = offset(i) + k - first(i);
+              index(i, k) = owned_entry(offset, first, i, k);
             } else {  // the partner owns the pair: its slot for i
               const int j = nb(i, k);
               const int s = find_slot(nb, cnt, id, j, id(i));
-              index(i, k) = s >= first(j) ? offset(j) + s - first(j) : -1;  // -1 cannot happen: the list is symmetric
+              index(i, k) = s >= first(j) ? owned_entry(offset, first, j, s) : -1;  // -1 cannot happen: the list is symmetric
             }
           }
         });

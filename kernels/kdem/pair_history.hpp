@@ -17,7 +17,6 @@
 #include <array>
 #include <map>
 #include <utility>
-#include <vector>
 
 #include "kdem/particles.hpp"
 
@@ -37,6 +36,12 @@ KOKKOS_INLINE_FUNCTION int find_slot(const Int2View& nb, const IntView& count, c
     else hi = mid - 1;
   }
   return -1;
+}
+
+// The packed entry of row i's owned slot k (k >= first_owned(i)); the Views may be host mirrors.
+template <class OffsetView, class FirstView>
+KOKKOS_INLINE_FUNCTION int owned_entry(const OffsetView& offset, const FirstView& first_owned, int i, int k) {
+  return offset(i) + k - first_owned(i);
 }
 
 // offset(i) = owned slots of the rows before i; offset(n) = all of them.
@@ -62,9 +67,9 @@ inline int last_entry(const IntView& v) {
 using PairHistoryMap = std::map<std::pair<int, int>, std::array<double, 3>>;
 
 template <class List>
-PairHistoryMap pair_history_by_ids(const List& l, const IntView& id, bool include_zero = false) {
+PairHistoryMap pair_history_by_ids(const List& l, const IntView& id) {
   PairHistoryMap out;
-  if (l.history.extent(0) == 0 && l.owned_offset.extent(0) == 0) return out;
+  if (l.partner_ids.extent(0) == 0) return out;  // frictionless: no history
   auto h_id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), id);
   auto cnt = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), l.count);
   auto fo = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), l.first_owned);
@@ -73,8 +78,8 @@ PairHistoryMap pair_history_by_ids(const List& l, const IntView& id, bool includ
   auto hist = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), l.history);
   for (size_t i = 0; i < cnt.extent(0); ++i)
     for (int k = fo(i); k < cnt(i); ++k) {
-      const int e = off(i) + k - fo(i);
-      if (include_zero || hist(e, 0) != 0.0 || hist(e, 1) != 0.0 || hist(e, 2) != 0.0)
+      const int e = owned_entry(off, fo, i, k);
+      if (hist(e, 0) != 0.0 || hist(e, 1) != 0.0 || hist(e, 2) != 0.0)
         out[{h_id(i), pid(i, k)}] = {hist(e, 0), hist(e, 1), hist(e, 2)};
     }
   return out;

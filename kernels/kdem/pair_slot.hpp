@@ -4,7 +4,7 @@
 // shear history, which the kernel loads and stores (each kernel keeps it its own way).
 #include "kdem/box.hpp"
 #include "kdem/contact_hooke_history.hpp"
-#include "kdem/neighbor_list.hpp"
+#include "kdem/particles.hpp"
 
 namespace kdem {
 

@@ -379,7 +379,7 @@ EngineState Simulation::save_state() const {
     for (size_t i = 0; i < s.count.size(); ++i)
       for (int k = 0; k < s.count[i]; ++k) {
         const bool own = k >= fo(i);
-        const int e = own ? off(i) + k - fo(i) : (indexed ? index(i, k) : -1);
+        const int e = own ? owned_entry(off, fo, static_cast<int>(i), k) : (indexed ? index(i, k) : -1);
         if (e < 0) continue;
         for (int c = 0; c < 3; ++c) s.history[(i * cap + k) * 3 + c] = own ? hist(e, c) : -hist(e, c);
       }
