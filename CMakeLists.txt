@@ -59,12 +59,22 @@ find_path(TOMLPP_INCLUDE_DIR toml++/toml.h REQUIRED)
 find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 enable_language(C)  # FindHDF5 test-compiles its C component with the C compiler
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(kdem_core
+# Config parsing and validation (toml++): host code without Kokkos, so its own library. In a CUDA
+# build every target that links Kokkos is compiled by nvcc_wrapper, and toml++ 3.3 does not compile
+# under nvcc (cudafe++ rewrites the noexcept(...) of one of its generic lambdas into code g++
+# rejects); this library is compiled by the host compiler. Nothing outside it includes toml++
+# except tests/golden_scene.cpp, which is built the same way.
+add_library(kdem_config
   src/kdem/config_reader.cpp
   src/kdem/toml_writer.cpp
+  src/kdem/scene_config.cpp
+  src/kdem/hopper_config.cpp)
+target_include_directories(kdem_config PUBLIC ${CMAKE_SOURCE_DIR}/src ${TOMLPP_INCLUDE_DIR})
+target_compile_options(kdem_config PRIVATE -Wall -Wextra)
+
+add_library(kdem_core
   src/kdem/h5_output.cpp
   src/kdem/xdmf.cpp
-  src/kdem/scene_config.cpp
   src/kdem/scene.cpp
   src/kdem/simulation.cpp
   src/kdem/engine_checkpoint.cpp
@@ -72,7 +82,6 @@ add_library(kdem_core
   src/kdem/flow_fit.cpp
   src/kdem/field_fits.cpp
   src/kdem/hopper_theory.cpp
-  src/kdem/hopper_config.cpp
   src/kdem/hopper_geometry.cpp
   src/kdem/hopper_fill.cpp
   src/kdem/hopper_protocol.cpp
@@ -82,8 +91,8 @@ add_library(kdem_core
   src/kdem/polar_fields.cpp
   src/kdem/hopper_fields.cpp
   src/kdem/hopper_analysis.cpp)
-target_include_directories(kdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${TOMLPP_INCLUDE_DIR})
-target_link_libraries(kdem_core PUBLIC kdem_kernels)
+target_include_directories(kdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(kdem_core PUBLIC kdem_kernels kdem_config)
 target_link_libraries(kdem_core PRIVATE Eigen3::Eigen)
 target_compile_definitions(kdem_core PRIVATE KDEM_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
 target_link_libraries(kdem_core PRIVATE HDF5::HDF5)  # hdf5.h stays out of kdem headers

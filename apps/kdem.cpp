@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "kdem/config_reader.hpp"
+#include "kdem/config_error.hpp"
 #include "kdem/hopper_analysis.hpp"
 #include "kdem/hopper_config.hpp"
 #include "kdem/hopper_study.hpp"

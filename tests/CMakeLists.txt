@@ -1,11 +1,21 @@
 find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
 
+# The golden scenes' scene.toml reader: toml++, so built without Kokkos (see kdem_config).
+add_library(kdem_test_golden STATIC golden_scene.cpp)
+target_include_directories(kdem_test_golden PRIVATE ${TOMLPP_INCLUDE_DIR})
+
+# Config errors and TOML round trips: host code only, a test program without Kokkos.
+add_executable(kdem_config_tests test_main_host.cpp test_config_errors.cpp)
+target_include_directories(kdem_config_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(kdem_config_tests PRIVATE kdem_config)
+target_compile_definitions(kdem_config_tests PRIVATE KDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_test(NAME config_tests COMMAND kdem_config_tests --order decl)
+
 add_executable(kdem_tests
   test_main.cpp
   test_h5_output.cpp
   test_hopper.cpp
   test_hopper_fields.cpp
-  test_config_errors.cpp
   test_hopper_theory.cpp
   test_field_fits.cpp
   test_neighbor_list.cpp
@@ -18,7 +28,7 @@ add_executable(kdem_tests
   test_lammps_hopper_parity.cpp
   test_stability.cpp)
 target_include_directories(kdem_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(kdem_tests PRIVATE kdem_core)
+target_link_libraries(kdem_tests PRIVATE kdem_core kdem_test_golden)
 target_link_libraries(kdem_tests PRIVATE HDF5::HDF5)  # test_h5_output reads files back with the C API
 target_compile_definitions(kdem_tests PRIVATE KDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 

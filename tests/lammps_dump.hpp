@@ -1,13 +1,13 @@
 #pragma once
 // LAMMPS golden dumps (CSV: id,radius,mass,x,y,z,vx,vy,vz,wx,wy,wz at %.17g) and their comparison
 // with a kdem state, shared by the parity tests.
+#include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
 #include <string>
-#include <toml++/toml.h>
 
 #include "kdem/box.hpp"
 #include "kdem/particles.hpp"
@@ -34,11 +34,6 @@ inline std::map<int, Row> read_dump(const std::string& path) {
     rows[id] = r;
   }
   return rows;
-}
-
-inline std::array<double, 3> vec(const toml::table& t, const char* key) {
-  const toml::array& a = *t[key].as_array();
-  return {a[0].value<double>().value(), a[1].value<double>().value(), a[2].value<double>().value()};
 }
 
 struct Deviation {

@@ -5,7 +5,7 @@
 #include <set>
 
 #include "helpers.hpp"
-#include "kdem/config_reader.hpp"
+#include "kdem/config_error.hpp"
 #include "kdem/flow_fit.hpp"
 #include "kdem/hopper_config.hpp"
 #include "kdem/hopper_fill.hpp"

@@ -7,8 +7,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
-#include <toml++/toml.h>
 
+#include "golden_scene.hpp"
 #include "helpers.hpp"
 #include "kdem/hopper_geometry.hpp"
 #include "lammps_dump.hpp"
@@ -20,12 +20,12 @@ TEST_CASE("LAMMPS hopper parity: a draining hopper agrees with LAMMPS, orifice e
           "[lammps][parity][hopper]") {
   const PairKernel kernel = GENERATE(PairKernel::full_list, PairKernel::colored);
   const std::string dir = std::string(KDEM_TEST_DATA) + "/hopper_parity/";
-  const toml::table scene = toml::parse_file(dir + "scene.toml");
-  auto num = [&](const char* k) { return scene[k].value<double>().value(); };
+  const GoldenScene scene(dir + "scene.toml");
+  auto num = [&](const char* k) { return scene.number(k); };
   const HopperGeometry g(num("orifice_width"), num("wall_angle_deg") * M_PI / 180.0, num("height"), num("below_exit"),
                          num("thickness"));
   EngineSettings s;
-  const auto lo = vec(scene, "box_lo"), hi = vec(scene, "box_hi");
+  const auto lo = scene.vec3("box_lo"), hi = scene.vec3("box_hi");
   for (int a = 0; a < 3; ++a) {
     s.box.lo[a] = lo[a];
     s.box.hi[a] = hi[a];
@@ -55,9 +55,7 @@ TEST_CASE("LAMMPS hopper parity: a draining hopper agrees with LAMMPS, orifice e
   std::printf("LAMMPS hopper parity, %s kernel, %d particles (max deviation / largest magnitude):\n"
               "  step   position      velocity      angular vel\n",
               kernel == PairKernel::colored ? "colored" : "full-list", h.n);
-  const toml::array& steps = *scene["dump_steps"].as_array();
-  for (const auto& node : steps) {
-    const long step = node.value<long>().value();
+  for (const long step : scene.integers("dump_steps")) {
     if (step == 0) continue;
     sim.run(step - sim.step_count());
     char name[64];

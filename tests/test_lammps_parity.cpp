@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
+#include "golden_scene.hpp"
 #include "helpers.hpp"
 #include "lammps_dump.hpp"
 
@@ -23,25 +23,25 @@ const std::string kDir = std::string(KDEM_TEST_DATA) + "/parity/";
 TEST_CASE("LAMMPS parity: trajectories agree to 1e-10 after 200 steps, < 1e-6 after 2000", "[lammps][parity]") {
   // Both pair kernels (they differ from each other, as from LAMMPS, only in summation order).
   const PairKernel kernel = GENERATE(PairKernel::full_list, PairKernel::colored);
-  const toml::table scene = toml::parse_file(kDir + "scene.toml");
+  const GoldenScene scene(kDir + "scene.toml");
   EngineSettings s;
-  const auto lo = vec(scene, "box_lo"), hi = vec(scene, "box_hi");
-  const toml::array& per = *scene["periodic"].as_array();
+  const auto lo = scene.vec3("box_lo"), hi = scene.vec3("box_hi");
+  const auto per = scene.flags3("periodic");
   for (int a = 0; a < 3; ++a) {
     s.box.lo[a] = lo[a];
     s.box.hi[a] = hi[a];
-    s.box.periodic[a] = per[a].value<bool>().value();
+    s.box.periodic[a] = per[a];
   }
-  auto num = [&](const char* k) { return scene[k].value<double>().value(); };
+  auto num = [&](const char* k) { return scene.number(k); };
   s.contact = {num("kn"), num("kt"), num("gamma_n"), num("gamma_t"), num("mu")};
-  const auto g = vec(scene, "gravity");
+  const auto g = scene.vec3("gravity");
   s.gravity = {g[0], g[1], g[2]};
   s.dt = num("dt");
   s.skin = num("skin");
   s.reorder_every = 5;  // reordering must not matter either
   s.pair_kernel = kernel;
   PlaneWall wall{};
-  const auto wp = vec(scene, "wall_point"), wn = vec(scene, "wall_normal_unit");
+  const auto wp = scene.vec3("wall_point"), wn = scene.vec3("wall_normal_unit");
   wall.point = {wp[0], wp[1], wp[2]};
   wall.normal = {wn[0], wn[1], wn[2]};
   wall.contact = {num("kn_wall"), num("kt_wall"), num("gamma_n_wall"), num("gamma_t_wall"), num("mu_wall")};

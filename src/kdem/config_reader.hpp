@@ -12,15 +12,10 @@
 
 #include <toml++/toml.h>
 
+#include "kdem/config_error.hpp"
 #include "kdem/toml_writer.hpp"
 
 namespace kdem {
-
-// Bad input: the app maps it to exit status 2.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 struct Range {
   double lo = -std::numeric_limits<double>::infinity();

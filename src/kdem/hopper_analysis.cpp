@@ -9,7 +9,7 @@
 #include <map>
 #include <sstream>
 
-#include "kdem/config_reader.hpp"
+#include "kdem/config_error.hpp"
 #include "kdem/field_fits.hpp"
 #include "kdem/h5_output.hpp"
 #include "kdem/hopper_config.hpp"

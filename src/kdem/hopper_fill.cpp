@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "kdem/config_reader.hpp"
+#include "kdem/config_error.hpp"
 #include "kdem/scene.hpp"
 
 namespace kdem {

@@ -9,6 +9,7 @@
 
 #include "kdem/hopper_fill.hpp"
 #include "kdem/id_order_sum.hpp"
+#include "kdem/particle_extent.hpp"
 #include "kdem/runner.hpp"
 #include "kdem/scene.hpp"
 #include "kdem/simulation.hpp"
@@ -455,20 +456,10 @@ class ReplicaRunner {
   // Particles below the domain leave (discharged); one anywhere else outside the box has escaped
   // the hopper, which is a failure (a leak or an unstable step), never silently dropped.
   void remove_fallen() {
-    auto x = sim_->particles().x;
+    const Particles& p = sim_->particles();
     const double y_remove = g_.removal_y();
-    const Box b = box_;
-    int below = 0, escaped = 0;
-    Kokkos::parallel_reduce(
-        "kdem::hopper::count_fallen", Kokkos::RangePolicy<ExecSpace>(0, sim_->particles().n),
-        KOKKOS_LAMBDA(int i, int& n) { n += x(i, 1) < y_remove ? 1 : 0; }, below);
-    Kokkos::parallel_reduce(
-        "kdem::hopper::count_escaped", Kokkos::RangePolicy<ExecSpace>(0, sim_->particles().n),
-        KOKKOS_LAMBDA(int i, int& n) {
-          const bool out = x(i, 0) < b.lo[0] || x(i, 0) > b.hi[0] || x(i, 1) > b.hi[1] || !(x(i, 1) == x(i, 1));
-          n += out ? 1 : 0;
-        },
-        escaped);
+    const int below = count_below(p.x, p.n, 1, y_remove);
+    const int escaped = count_outside_except_bottom(p.x, p.n, box_);
     if (escaped > 0) {
       std::ostringstream m;
       m << "replica " << r_.replica << ": " << escaped << " particle(s) left the hopper domain at t = " << sim_->time()

@@ -11,7 +11,7 @@
 #include <memory>
 #include <sstream>
 
-#include "kdem/config_reader.hpp"
+#include "kdem/config_error.hpp"
 #include "kdem/h5_output.hpp"
 #include "kdem/hopper_geometry.hpp"
 #include "kdem/hopper_protocol.hpp"

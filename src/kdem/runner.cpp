@@ -13,7 +13,7 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "kdem/config_reader.hpp"
+#include "kdem/config_error.hpp"
 #include "kdem/scene.hpp"
 #include "kdem/version.hpp"
 

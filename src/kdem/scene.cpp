@@ -5,7 +5,7 @@
 #include <numeric>
 #include <sstream>
 
-#include "kdem/config_reader.hpp"
+#include "kdem/config_error.hpp"
 #include "kdem/random.hpp"
 
 namespace kdem {

@@ -8,6 +8,7 @@
 #include "kdem/health.hpp"
 #include "kdem/integrate.hpp"
 #include "kdem/pair_forces.hpp"
+#include "kdem/particle_extent.hpp"
 #include "kdem/particle_ops.hpp"
 
 namespace kdem {
@@ -31,14 +32,7 @@ Simulation::Simulation(const EngineSettings& settings, const Particles& particle
   validate_geometry();
 }
 
-void Simulation::refresh_max_radius() {
-  double rmax = 0.0;
-  auto radius = p_.radius;
-  Kokkos::parallel_reduce(
-      "kdem::max_radius", Kokkos::RangePolicy<ExecSpace>(0, p_.n),
-      KOKKOS_LAMBDA(int i, double& m) { m = radius(i) > m ? radius(i) : m; }, Kokkos::Max<double>(rmax));
-  max_radius_ = rmax;
-}
+void Simulation::refresh_max_radius() { max_radius_ = kdem::max_radius(p_); }
 
 void Simulation::validate_geometry() const {
   const double cutoff = 2.0 * max_radius_ + s_.skin;
@@ -96,24 +90,8 @@ void Simulation::recenter_far_particles() {
   bool any_periodic = false;
   for (int a = 0; a < 3; ++a) any_periodic = any_periodic || s_.box.periodic[a];
   if (!any_periodic) return;
-  auto x = p_.x;
-  const Box b = s_.box;
-  double far = 0.0;
-  Kokkos::parallel_reduce(
-      "kdem::periodic_drift", Kokkos::RangePolicy<ExecSpace>(0, p_.n),
-      KOKKOS_LAMBDA(int i, double& m) {
-        for (int a = 0; a < 3; ++a)
-          if (b.periodic[a]) {
-            const double k = fabs((x(i, a) - b.lo[a]) / (b.hi[a] - b.lo[a]));
-            m = k > m ? k : m;
-          }
-      },
-      Kokkos::Max<double>(far));
-  if (far < 200.0) return;
-  Kokkos::parallel_for(
-      "kdem::recenter", Kokkos::RangePolicy<ExecSpace>(0, p_.n), KOKKOS_LAMBDA(int i) {
-        for (int a = 0; a < 3; ++a) x(i, a) = b.wrap(x(i, a), a);
-      });
+  if (max_periodic_drift(p_.x, p_.n, s_.box) < 200.0) return;
+  wrap_periodic(p_.x, p_.n, s_.box);
 }
 
 void Simulation::rebuild_neighbors(bool reorder) {
