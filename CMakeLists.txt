@@ -72,6 +72,17 @@ add_library(kdem_config
 target_include_directories(kdem_config PUBLIC ${CMAKE_SOURCE_DIR}/src ${TOMLPP_INCLUDE_DIR})
 target_compile_options(kdem_config PRIVATE -Wall -Wextra)
 
+# Least-squares fits and the hopper theory (Eigen): host code without Kokkos, compiled by the host
+# compiler in a CUDA build too (under nvcc, Eigen's host-only solvers draw warnings about __host__
+# calls from its __host__ __device__ functions).
+add_library(kdem_fits
+  src/kdem/flow_fit.cpp
+  src/kdem/field_fits.cpp
+  src/kdem/hopper_theory.cpp)
+target_include_directories(kdem_fits PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(kdem_fits PRIVATE Eigen3::Eigen)
+target_compile_options(kdem_fits PRIVATE -Wall -Wextra)
+
 add_library(kdem_core
   src/kdem/h5_output.cpp
   src/kdem/xdmf.cpp
@@ -79,9 +90,6 @@ add_library(kdem_core
   src/kdem/simulation.cpp
   src/kdem/engine_checkpoint.cpp
   src/kdem/runner.cpp
-  src/kdem/flow_fit.cpp
-  src/kdem/field_fits.cpp
-  src/kdem/hopper_theory.cpp
   src/kdem/hopper_geometry.cpp
   src/kdem/hopper_fill.cpp
   src/kdem/hopper_protocol.cpp
@@ -92,8 +100,7 @@ add_library(kdem_core
   src/kdem/hopper_fields.cpp
   src/kdem/hopper_analysis.cpp)
 target_include_directories(kdem_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(kdem_core PUBLIC kdem_kernels kdem_config)
-target_link_libraries(kdem_core PRIVATE Eigen3::Eigen)
+target_link_libraries(kdem_core PUBLIC kdem_kernels kdem_config kdem_fits)
 target_compile_definitions(kdem_core PRIVATE KDEM_SCRIPTS_DIR="${CMAKE_SOURCE_DIR}/scripts")
 target_link_libraries(kdem_core PRIVATE HDF5::HDF5)  # hdf5.h stays out of kdem headers
 target_compile_options(kdem_core PRIVATE -Wall -Wextra)

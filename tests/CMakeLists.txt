@@ -1,4 +1,6 @@
 find_path(CATCH2_INCLUDE_DIR catch2/catch.hpp REQUIRED)
+set(KDEM_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+configure_file(test_data_dir.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/test_data_dir.hpp @ONLY)
 
 # The golden scenes' scene.toml reader: toml++, so built without Kokkos (see kdem_config).
 add_library(kdem_test_golden STATIC golden_scene.cpp)
@@ -6,9 +8,9 @@ target_include_directories(kdem_test_golden PRIVATE ${TOMLPP_INCLUDE_DIR})
 
 # Config errors and TOML round trips: host code only, a test program without Kokkos.
 add_executable(kdem_config_tests test_main_host.cpp test_config_errors.cpp)
-target_include_directories(kdem_config_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(kdem_config_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}
+                                                    ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(kdem_config_tests PRIVATE kdem_config)
-target_compile_definitions(kdem_config_tests PRIVATE KDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_test(NAME config_tests COMMAND kdem_config_tests --order decl)
 
 add_executable(kdem_tests
@@ -27,10 +29,10 @@ add_executable(kdem_tests
   test_engine_state.cpp
   test_lammps_hopper_parity.cpp
   test_stability.cpp)
-target_include_directories(kdem_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(kdem_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}
+                                             ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(kdem_tests PRIVATE kdem_core kdem_test_golden)
 target_link_libraries(kdem_tests PRIVATE HDF5::HDF5)  # test_h5_output reads files back with the C API
-target_compile_definitions(kdem_tests PRIVATE KDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # Every test runs on the OpenMP backend with 1 and with 2 threads, so races show up.
 foreach(threads 1 2)

@@ -10,6 +10,7 @@
 #include "kdem/hopper_config.hpp"
 #include "kdem/scene_config.hpp"
 #include "fuzz/load_config_text.hpp"
+#include "test_data_dir.hpp"
 
 using namespace kdem;
 

@@ -12,6 +12,7 @@
 #include "kdem/hopper_geometry.hpp"
 #include "kdem/hopper_protocol.hpp"
 #include "kdem/random.hpp"
+#include "test_data_dir.hpp"
 
 using namespace kdem;
 

@@ -12,6 +12,7 @@
 #include "helpers.hpp"
 #include "kdem/hopper_geometry.hpp"
 #include "lammps_dump.hpp"
+#include "test_data_dir.hpp"
 
 using namespace kdem;
 using namespace kdem::test;

@@ -9,6 +9,7 @@
 #include "golden_scene.hpp"
 #include "helpers.hpp"
 #include "lammps_dump.hpp"
+#include "test_data_dir.hpp"
 
 using namespace kdem;
 
