@@ -116,6 +116,8 @@ class Simulation {
   // (host_kinetic_energy in runner.hpp sums in index order for output).
   double kinetic_energy() const;
   double max_radius() const { return max_radius_; }
+  // Neighbour-list builds so far (setup's included): the cost side of the Verlet skin.
+  long neighbor_builds() const { return list_.builds; }
 
   void set_profiling(bool on) { profile_ = on; }
   const KernelTimes& kernel_times() const { return times_; }
@@ -125,8 +127,8 @@ class Simulation {
   void compute_forces(bool update_history);
   void apply_order(const IntView& order);  // gather every per-particle array (history rows too)
   void refresh_max_radius();
-  void upload_walls();
-  int refresh_wall_candidates();  // finds them again after a rebuild or a wall toggle; returns the wall count  // copies walls_host_ to the device and marks the wall candidates stale
+  void upload_walls();  // copies walls_host_ to the device and marks the wall candidates stale
+  int refresh_wall_candidates();  // finds them again after a rebuild or a wall toggle; returns the wall count
   void recenter_far_particles();
   void build_list();  // cells, Verlet list (history carried) and slab coloring for the current positions
 
