@@ -95,7 +95,12 @@ int main(int argc, char** argv) {
     const Particles& p = sim.particles();
     const NeighborList& list = sim.neighbor_list();
     const CellList& cells = sim.cell_list();
-    const SlabColoring& coloring = sim.slab_coloring();
+    // The engine colors the slabs only when it runs the colored sweep (not on a GPU, where the
+    // default is the full list): the benchmark then makes the same coloring itself.
+    const SlabColoring coloring =
+        sim.pair_kernel() == PairKernel::colored
+            ? sim.slab_coloring()
+            : color_slabs(cells.grid.slabs(), s.box.periodic[cells.grid.slab_axis()]);
 
     WallView walls("bench_walls", sim.walls().size());
     {

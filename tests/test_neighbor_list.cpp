@@ -58,7 +58,9 @@ void check_case(const Case& c, uint64_t seed) {
       const double cut = s[i].radius + s[j].radius + c.skin;
       if (dot(d, d) < cut * cut) brute.push_back(j);
     }
-    std::vector<int> got(&nb(i, 0), &nb(i, 0) + cnt(i));
+    // Element by element: on a GPU the mirror keeps the device's column-major layout.
+    std::vector<int> got;
+    for (int k = 0; k < cnt(i); ++k) got.push_back(nb(i, k));
     // Rows are sorted by partner id (ids equal indices here) and carry the ids alongside.
     REQUIRE(std::is_sorted(got.begin(), got.end()));
     for (int k = 0; k < cnt(i); ++k) {
