@@ -229,6 +229,34 @@ TEST_CASE("hopper replica: closed gate holds, bookkeeping is exact, flow starts 
   CHECK(b.n_removed_shaping > 0);
 }
 
+TEST_CASE("a bed that does not settle in time stops the replica and names its most energetic particle",
+          "[hopper]") {
+  HopperConfig c = tiny_config();
+  // Two settle checks after the fill: the poured bed is still moving.
+  c.settle_min_time = 0.0;
+  c.settle_max_time = 1.5 * c.settle_check_every * c.dt;
+  const HopperGeometry g = geometry_of(c);
+  const Scales sc = dimensionless_scales(c);
+  const PolarGrid grid = PolarGrid::for_hopper(g, c.field_dr, c.field_dtheta_deg * M_PI / 180.0);
+  try {
+    (void)run_replica(c, g, grid, 0, c.m_s_dimless * sc.mass_flow, c.tau_dimless * sc.time, ProtocolHooks{});
+    FAIL("the replica should have stopped in the settle phase");
+  } catch (const ReplicaFailure& e) {
+    const std::string m = e.what();
+    INFO(m);
+    CHECK(e.partial.stopped_in == "settle");
+    CHECK_THAT(m, Catch::Contains("did not settle within protocol.settle_max_time"));
+    CHECK_THAT(m, Catch::Contains("raise protocol.settle_max_time or protocol.settle_ke"));
+    CHECK_THAT(m, Catch::Contains("Most energetic: particle id"));
+    // Its share of the bed's kinetic energy is a fraction.
+    const auto at = m.find(" of the bed's kinetic energy");
+    REQUIRE(at != std::string::npos);
+    const double share = std::stod(m.substr(m.rfind(' ', at - 1) + 1, at));
+    CHECK(share > 0.0);
+    CHECK(share <= 1.0 + 1e-12);
+  }
+}
+
 TEST_CASE("hopper config errors name the key, the value and the range", "[hopper][config]") {
   const std::string base = read_config_file(std::string(KDEM_TEST_DATA) + "/../cli/hopper_tiny.toml");
   auto error_of = [&](const std::string& from, const std::string& to) {

@@ -145,10 +145,29 @@ class ReplicaRunner {
       last_ke_ratio_ = ke_per_particle / (m_mean * c_.gravity * c_.diameter);
       if (t >= c_.settle_min_time && ke_per_particle < threshold) break;
       if (t > c_.settle_max_time) {
+        // Name the particle with the most kinetic energy: one rattler or roller can hold the mean up.
+        int hot = 0;
+        double hot_ke = -1.0;
+        for (int i = 0; i < h.n; ++i) {
+          double v2 = 0, w2 = 0;
+          for (int a = 0; a < 3; ++a) v2 += h.v(i, a) * h.v(i, a), w2 += h.omega(i, a) * h.omega(i, a);
+          const double ke = 0.5 * h.mass(i) * (v2 + 0.4 * h.radius(i) * h.radius(i) * w2);
+          if (ke > hot_ke) hot = i, hot_ke = ke;
+        }
         std::ostringstream m;
         m << "replica " << r_.replica << ": the bed did not settle within protocol.settle_max_time = "
           << c_.settle_max_time << " s (kinetic energy per particle " << last_ke_ratio_
-          << " m g d_p, protocol.settle_ke = " << c_.settle_ke << "); raise either";
+          << " m g d_p, protocol.settle_ke = " << c_.settle_ke << "); raise protocol.settle_max_time or "
+          << "protocol.settle_ke";
+        if (h.n > 0) {
+          const double speed = std::sqrt(h.v(hot, 0) * h.v(hot, 0) + h.v(hot, 1) * h.v(hot, 1) + h.v(hot, 2) * h.v(hot, 2));
+          const double spin =
+              std::sqrt(h.omega(hot, 0) * h.omega(hot, 0) + h.omega(hot, 1) * h.omega(hot, 1) + h.omega(hot, 2) * h.omega(hot, 2));
+          m << ". Most energetic: particle id " << h.id(hot) << " at (" << h.x(hot, 0) << ", " << h.x(hot, 1) << ", "
+            << h.x(hot, 2) << ") cm, speed " << speed << " cm/s, spin " << spin << " rad/s, "
+            << (h.n * last_ke_ratio_ > 0 ? hot_ke / (h.n * last_ke_ratio_ * m_mean * c_.gravity * c_.diameter) : 0.0)
+            << " of the bed's kinetic energy";
+        }
         fail(m.str());
       }
       between_intervals();
