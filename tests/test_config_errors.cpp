@@ -84,6 +84,8 @@ TEST_CASE("malformed configs give messages naming the key, the value and the all
       // Contradictory options.
       {"hopper", "flow_bin = 0.0009", "flow_bin = 0.00095", {"[protocol].flow_bin", "whole number"}},
       {"hopper", "settle_min_time = 0.02", "settle_min_time = 0.9", {"[protocol].settle_max_time"}},
+      {"hopper", "settle_min_time = 0.02", "settle_min_time = 0.02\nsettle_energy = \"spin\"",
+       {"[protocol].settle_energy", "spin", "translational"}},
       {"hopper", "[contact]", "[contact]\nkt = 0.0", {"[contact].kt", "mu"}},
       {"hopper", "bulk_hi = 4.0", "bulk_hi = 0.1", {"[analysis].bulk_hi", "0.1"}},
       // A time step beyond stability.

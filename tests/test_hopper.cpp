@@ -12,6 +12,7 @@
 #include "kdem/hopper_geometry.hpp"
 #include "kdem/hopper_protocol.hpp"
 #include "kdem/random.hpp"
+#include "kdem/runner.hpp"
 #include "test_data_dir.hpp"
 
 using namespace kdem;
@@ -255,6 +256,30 @@ TEST_CASE("a bed that does not settle in time stops the replica and names its mo
     CHECK(share > 0.0);
     CHECK(share <= 1.0 + 1e-12);
   }
+}
+
+TEST_CASE("the settle criterion can leave spin out: a particle spinning in place is not motion", "[hopper]") {
+  // Two spheres: one moving at 2 cm/s, one spinning in place at 300 rad/s (about a contact normal
+  // such a spin meets no resistance in this contact law).
+  HostParticles h = make_host_particles(2);
+  for (int i = 0; i < 2; ++i) {
+    h.id(i) = i;
+    h.radius(i) = 0.05;
+    h.mass(i) = sphere_mass(0.05, 2.5);
+  }
+  h.v(0, 0) = 2.0;
+  h.omega(1, 2) = 300.0;
+  const double moving = 0.5 * h.mass(0) * 4.0;
+  const double spinning = 0.5 * 0.4 * h.mass(1) * 0.05 * 0.05 * 300.0 * 300.0;
+  CHECK(host_translational_energy(h) == Approx(moving).epsilon(1e-15));
+  CHECK(host_kinetic_energy(h) == Approx(moving + spinning).epsilon(1e-15));
+  const std::string base = read_config_file(std::string(KDEM_TEST_DATA) + "/../cli/hopper_tiny.toml");
+  CHECK_FALSE(parse_hopper_config(base, "t.toml").settle_translational_only);
+  std::string text = base;
+  const auto at = text.find("[protocol]");
+  REQUIRE(at != std::string::npos);
+  text.insert(at + std::string("[protocol]").size(), "\nsettle_energy = \"translational\"");
+  CHECK(parse_hopper_config(text, "t.toml").settle_translational_only);
 }
 
 TEST_CASE("hopper config errors name the key, the value and the range", "[hopper][config]") {

@@ -97,6 +97,7 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
                                      r_d_default > r0 ? std::optional<double>(r_d_default) : std::nullopt);
     c.fill_margin = t.number("fill_margin", Range::non_negative(), 3.0 * c.diameter);
     c.settle_ke = t.number("settle_ke", Range::positive(), 1e-4);
+    c.settle_translational_only = t.string("settle_energy", {"total", "translational"}, "total") == "translational";
     c.settle_check_every = t.integer("settle_check_every", Range::closed(1, 1e9), 1000);
     c.settle_min_time = t.number("settle_min_time", Range::non_negative(), 0.05);
     c.settle_max_time = t.number("settle_max_time", {c.settle_min_time, 1e6, true, false}, 1.0);

@@ -141,7 +141,8 @@ class ReplicaRunner {
       advance(c_.settle_check_every);
       const double t = sim_->time() - t0;
       const HostParticles h = to_host(sim_->particles());
-      const double ke_per_particle = h.n > 0 ? host_kinetic_energy(h) / h.n : 0.0;
+      const double ke = c_.settle_translational_only ? host_translational_energy(h) : host_kinetic_energy(h);
+      const double ke_per_particle = h.n > 0 ? ke / h.n : 0.0;
       last_ke_ratio_ = ke_per_particle / (m_mean * c_.gravity * c_.diameter);
       if (t >= c_.settle_min_time && ke_per_particle < threshold) break;
       if (t > c_.settle_max_time) {
@@ -151,8 +152,8 @@ class ReplicaRunner {
         for (int i = 0; i < h.n; ++i) {
           double v2 = 0, w2 = 0;
           for (int a = 0; a < 3; ++a) v2 += h.v(i, a) * h.v(i, a), w2 += h.omega(i, a) * h.omega(i, a);
-          const double ke = 0.5 * h.mass(i) * (v2 + 0.4 * h.radius(i) * h.radius(i) * w2);
-          if (ke > hot_ke) hot = i, hot_ke = ke;
+          const double ke_i = 0.5 * h.mass(i) * (v2 + (c_.settle_translational_only ? 0.0 : 0.4 * h.radius(i) * h.radius(i) * w2));
+          if (ke_i > hot_ke) hot = i, hot_ke = ke_i;
         }
         std::ostringstream m;
         m << "replica " << r_.replica << ": the bed did not settle within protocol.settle_max_time = "
@@ -167,6 +168,10 @@ class ReplicaRunner {
             << h.x(hot, 2) << ") cm, speed " << speed << " cm/s, spin " << spin << " rad/s, "
             << (h.n * last_ke_ratio_ > 0 ? hot_ke / (h.n * last_ke_ratio_ * m_mean * c_.gravity * c_.diameter) : 0.0)
             << " of the bed's kinetic energy";
+          const double translational = 0.5 * h.mass(hot) * speed * speed;
+          if (!c_.settle_translational_only && translational < 0.5 * hot_ke)
+            m << "; its energy is mostly spin, which this contact law does not damp about a contact normal: "
+              << "protocol.settle_energy = \"translational\" leaves spin out of the criterion";
         }
         fail(m.str());
       }

@@ -58,6 +58,16 @@ double host_kinetic_energy(const HostParticles& h) {
   return ke.total();
 }
 
+double host_translational_energy(const HostParticles& h) {
+  IdOrderSum ke;
+  for (int i = 0; i < h.n; ++i) {
+    double v2 = 0;
+    for (int a = 0; a < 3; ++a) v2 += h.v(i, a) * h.v(i, a);
+    ke.add(h.id(i), 0.5 * h.mass(i) * v2);
+  }
+  return ke.total();
+}
+
 RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);

@@ -31,5 +31,7 @@ std::string provenance_json();
 
 // Translational + rotational kinetic energy [erg], summed in index order (thread-count independent).
 double host_kinetic_energy(const HostParticles& h);
+// Translational part only (sum m v^2 / 2), in id order likewise.
+double host_translational_energy(const HostParticles& h);
 
 }  // namespace kdem
