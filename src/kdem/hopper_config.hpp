@@ -38,8 +38,9 @@ struct HopperConfig {
   double fill_margin = 0.3;        // [cm]
   double settle_ke = 1e-4;         // per particle, in units of m g d_p
   // What settle_ke measures: "total" (translational + rotational, as the LAMMPS script) or
-  // "translational". Spin about a contact normal meets no resistance in this contact law, so one
-  // particle spinning in place can hold the total up for ever while the packing is at rest.
+  // "translational". Spin meets no resistance in a caged particle without contacts, nor about a
+  // contact normal in this contact law, so one particle spinning in place can hold the total up for
+  // ever while the packing is at rest.
   bool settle_translational_only = false;
   long settle_check_every = 1000;  // steps
   double settle_min_time = 0.05, settle_max_time = 1.0;

@@ -170,7 +170,8 @@ class ReplicaRunner {
             << " of the bed's kinetic energy";
           const double translational = 0.5 * h.mass(hot) * speed * speed;
           if (!c_.settle_translational_only && translational < 0.5 * hot_ke)
-            m << "; its energy is mostly spin, which this contact law does not damp about a contact normal: "
+            m << "; its energy is mostly spin, which nothing damps in a caged particle without contacts, nor about a "
+              << "contact normal in this contact law: "
               << "protocol.settle_energy = \"translational\" leaves spin out of the criterion";
         }
         fail(m.str());
