@@ -150,9 +150,7 @@ class ReplicaRunner {
         int hot = 0;
         double hot_ke = -1.0;
         for (int i = 0; i < h.n; ++i) {
-          double v2 = 0, w2 = 0;
-          for (int a = 0; a < 3; ++a) v2 += h.v(i, a) * h.v(i, a), w2 += h.omega(i, a) * h.omega(i, a);
-          const double ke_i = 0.5 * h.mass(i) * (v2 + (c_.settle_translational_only ? 0.0 : 0.4 * h.radius(i) * h.radius(i) * w2));
+          const double ke_i = particle_kinetic_energy(h, i, !c_.settle_translational_only);
           if (ke_i > hot_ke) hot = i, hot_ke = ke_i;
         }
         std::ostringstream m;
@@ -168,7 +166,7 @@ class ReplicaRunner {
             << h.x(hot, 2) << ") cm, speed " << speed << " cm/s, spin " << spin << " rad/s, "
             << (h.n * last_ke_ratio_ > 0 ? hot_ke / (h.n * last_ke_ratio_ * m_mean * c_.gravity * c_.diameter) : 0.0)
             << " of the bed's kinetic energy";
-          const double translational = 0.5 * h.mass(hot) * speed * speed;
+          const double translational = particle_kinetic_energy(h, hot, false);
           if (!c_.settle_translational_only && translational < 0.5 * hot_ke)
             m << "; its energy is mostly spin, which nothing damps in a caged particle without contacts, nor about a "
               << "contact normal in this contact law: "

@@ -46,25 +46,23 @@ std::string provenance_json() {
   return s.str();
 }
 
+double particle_kinetic_energy(const HostParticles& h, int i, bool with_spin) {
+  double v2 = 0, w2 = 0;
+  for (int a = 0; a < 3; ++a) v2 += h.v(i, a) * h.v(i, a), w2 += h.omega(i, a) * h.omega(i, a);
+  return 0.5 * h.mass(i) * v2 + (with_spin ? 0.5 * 0.4 * h.mass(i) * h.radius(i) * h.radius(i) * w2 : 0.0);
+}
+
 double host_kinetic_energy(const HostParticles& h) {
   // Summed on the host in id order (id_order_sum.hpp): independent of the thread count and of the
   // particles' order in memory.
   IdOrderSum ke;
-  for (int i = 0; i < h.n; ++i) {
-    double v2 = 0, w2 = 0;
-    for (int a = 0; a < 3; ++a) v2 += h.v(i, a) * h.v(i, a), w2 += h.omega(i, a) * h.omega(i, a);
-    ke.add(h.id(i), 0.5 * h.mass(i) * v2 + 0.5 * 0.4 * h.mass(i) * h.radius(i) * h.radius(i) * w2);
-  }
+  for (int i = 0; i < h.n; ++i) ke.add(h.id(i), particle_kinetic_energy(h, i, true));
   return ke.total();
 }
 
 double host_translational_energy(const HostParticles& h) {
   IdOrderSum ke;
-  for (int i = 0; i < h.n; ++i) {
-    double v2 = 0;
-    for (int a = 0; a < 3; ++a) v2 += h.v(i, a) * h.v(i, a);
-    ke.add(h.id(i), 0.5 * h.mass(i) * v2);
-  }
+  for (int i = 0; i < h.n; ++i) ke.add(h.id(i), particle_kinetic_energy(h, i, false));
   return ke.total();
 }
 

@@ -33,5 +33,7 @@ std::string provenance_json();
 double host_kinetic_energy(const HostParticles& h);
 // Translational part only (sum m v^2 / 2), in id order likewise.
 double host_translational_energy(const HostParticles& h);
+// One particle's kinetic energy: m v^2 / 2, plus I w^2 / 2 (I = 2/5 m r^2) when with_spin.
+double particle_kinetic_energy(const HostParticles& h, int i, bool with_spin);
 
 }  // namespace kdem
