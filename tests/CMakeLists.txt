@@ -21,6 +21,7 @@ add_executable(kdem_tests
   test_hopper_theory.cpp
   test_field_fits.cpp
   test_neighbor_list.cpp
+  test_group_sort.cpp
   test_collisions.cpp
   test_incline.cpp
   test_rebuild_invariance.cpp

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "kdem/box.hpp"
+#include "kdem/group_sort.hpp"
 #include "kdem/particles.hpp"
 
 namespace kdem {
@@ -116,7 +117,7 @@ struct CellList {
         });
     Kokkos::parallel_for(
         "kdem::cells::order", Kokkos::RangePolicy<ExecSpace>(0, ncell), KOKKOS_LAMBDA(int c) {
-          sort_ascending(sorted_, start_(c), start_(c + 1));
+          sort_group(sorted_, start_(c), start_(c + 1), ByValue{});
         });
   }
 };

@@ -7,6 +7,7 @@
 // fields bitwise independent of the thread count (a scatter would need floating-point atomics, whose
 // order is arbitrary).
 #include "kdem/contact_virial.hpp"
+#include "kdem/group_sort.hpp"
 #include "kdem/particles.hpp"
 
 namespace kdem {
@@ -140,7 +141,7 @@ inline void accumulate_bins(const IntView& bin, const FieldRowView& rows, int nb
   Kokkos::parallel_for(
       "kdem::fields::sum", Kokkos::RangePolicy<ExecSpace>(0, nbins), KOKKOS_LAMBDA(int b) {
         const int first = start(b), last = start(b + 1);
-        sort_ascending_by(sorted, order_key, first, last);
+        sort_group(sorted, first, last, ByKey{order_key});
         for (int q = 0; q < kFieldQuantities; ++q) {
           double sum = 0.0;
           for (int a = first; a < last; ++a) sum += rows(sorted(a), q);
