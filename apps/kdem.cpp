@@ -12,6 +12,7 @@
 #include "kdem/hopper_study.hpp"
 #include "kdem/kokkos_session.hpp"
 #include "kdem/runner.hpp"
+#include "kdem/scene.hpp"
 #include "kdem/scene_config.hpp"
 #include "kdem/version.hpp"
 
@@ -89,6 +90,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "warning: %s\n", w.c_str());
 
   kdem::KokkosSession kokkos(threads);
+  const std::string kernel_warning =
+      kdem::pair_kernel_backend_warning(kdem::pair_kernel_named(is_hopper ? hopper.pair_kernel : config.pair_kernel));
+  if (!kernel_warning.empty()) std::fprintf(stderr, "warning: %s\n", kernel_warning.c_str());
   try {
     if (is_hopper) {
       kdem::StudyOptions options;

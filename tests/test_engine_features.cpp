@@ -114,6 +114,15 @@ TEST_CASE("a frictionless scene allocates no history and does no rotational work
   CHECK(max_w == 0.0);  // no torque ever acts
 }
 
+TEST_CASE("forcing the colored pair kernel on a device backend is warned about, and only there", "[engine]") {
+  const bool host = Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemSpace>::accessible;
+  const std::string w = pair_kernel_backend_warning(PairKernel::colored);
+  CHECK(w.empty() == host);
+  if (!host) CHECK(w.find("pair_kernel") != std::string::npos);
+  CHECK(pair_kernel_backend_warning(PairKernel::automatic).empty());
+  CHECK(pair_kernel_backend_warning(PairKernel::full_list).empty());
+}
+
 TEST_CASE("a gate wall holds a sphere while on and lets it fall when switched off", "[engine][walls]") {
   const HookeParams c = test::spec_contact(0.5);
   EngineSettings s = test::open_box(2.0, c, {0, -981, 0});

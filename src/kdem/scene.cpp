@@ -32,6 +32,12 @@ PairKernel pair_kernel_named(const std::string& name) {
   return name == "full_list" ? PairKernel::full_list : name == "colored" ? PairKernel::colored : PairKernel::automatic;
 }
 
+std::string pair_kernel_backend_warning(PairKernel kernel) {
+  if (kernel != PairKernel::colored || Kokkos::SpaceAccessibility<Kokkos::HostSpace, MemSpace>::accessible) return "";
+  return std::string("[neighbor].pair_kernel = \"colored\" runs one thread per slab of cells, which leaves the ") +
+         ExecSpace::name() + " backend almost idle; \"auto\" (or \"full_list\") picks the full-list kernel there";
+}
+
 std::vector<PlaneWall> make_walls(const SceneConfig& c) {
   std::vector<PlaneWall> walls;
   for (const WallConfig& w : c.walls) {

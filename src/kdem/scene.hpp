@@ -12,6 +12,9 @@ namespace kdem {
 EngineSettings engine_settings(const SceneConfig& c);
 // [neighbor].pair_kernel as validated by the config readers: "auto", "full_list" or "colored".
 PairKernel pair_kernel_named(const std::string& name);
+// A warning for a pair kernel that is valid but slow on this build's backend, or "" if none: the
+// colored sweep runs one thread per slab of cells, far too few for a GPU.
+std::string pair_kernel_backend_warning(PairKernel kernel);
 std::vector<PlaneWall> make_walls(const SceneConfig& c);
 
 // Non-overlapping random insertion: sites on a lattice with spacing just above the largest diameter
