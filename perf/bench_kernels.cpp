@@ -160,9 +160,13 @@ int main(int argc, char** argv) {
                          cells_copy.build(p_copy, s.box, grid_copy);
                          build_neighbor_list(list_copy, p_copy, s.box, cells_copy, true);
                        }, {}});
-    kernels.push_back({"pair_colored", "pair forces, friction, colored sweep (CPU default)", [&] {
+    kernels.push_back({"pair_colored", "pair forces, friction, colored sweep (CPU default; contacts on SIMD lanes on x86-64)", [&] {
                          compute_pair_forces_colored<true>(p, s.box, list, cells, coloring, s.contact, s.gravity, s.dt,
                                                            true);
+                       }, {}});
+    kernels.push_back({"pair_scalar", "pair forces, friction, colored sweep pair by pair", [&] {
+                         compute_pair_forces_colored_scalar<true>(p, s.box, list, cells, coloring, s.contact,
+                                                                  s.gravity, s.dt, true);
                        }, {}});
     kernels.push_back({"pair_colored_nf", "pair forces, frictionless, colored sweep", [&] {
                          compute_pair_forces_colored<false>(p, s.box, list_frictionless, cells, coloring, s.contact,

@@ -22,6 +22,7 @@ add_executable(kdem_tests
   test_field_fits.cpp
   test_neighbor_list.cpp
   test_group_sort.cpp
+  test_pair_batched.cpp
   test_collisions.cpp
   test_incline.cpp
   test_rebuild_invariance.cpp

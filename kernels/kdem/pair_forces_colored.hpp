@@ -7,54 +7,26 @@
 // one serially in its fixed particle order. The schedule depends on the geometry only, never on the
 // thread count, so results are bitwise identical across thread counts; they differ from the full-list
 // kernel (and across rebuild timings or particle orders) by round-off in the order of summation.
-#include <vector>
-
 #include "kdem/box.hpp"
 #include "kdem/cell_list.hpp"
+#include "kdem/force_reset.hpp"
 #include "kdem/contact_hooke_history.hpp"
 #include "kdem/neighbor_list.hpp"
+#include "kdem/pair_forces_batched.hpp"
 #include "kdem/pair_slot.hpp"
+#include "kdem/slab_coloring.hpp"
 
 namespace kdem {
 
-// Slabs grouped by color; color c holds slabs[offsets[c] .. offsets[c+1]).
-struct SlabColoring {
-  std::vector<int> offsets;
-  IntView slabs;
-  int colors() const { return static_cast<int>(offsets.size()) - 1; }
-};
-
-// Colors s % 3; on a periodic slab axis whose slab count is not a multiple of three, the last one
-// or two slabs (which wrap next to the first ones) get a color of their own.
-inline SlabColoring color_slabs(int nslabs, bool periodic) {
-  const int regular = periodic ? nslabs - nslabs % 3 : nslabs;
-  std::vector<std::vector<int>> groups(3);
-  for (int s = 0; s < regular; ++s) groups[s % 3].push_back(s);
-  for (int s = regular; s < nslabs; ++s) groups.push_back({s});
-  SlabColoring c;
-  std::vector<int> host_slabs;
-  c.offsets.push_back(0);
-  for (const auto& g : groups) {
-    if (g.empty()) continue;
-    host_slabs.insert(host_slabs.end(), g.begin(), g.end());
-    c.offsets.push_back(static_cast<int>(host_slabs.size()));
-  }
-  c.slabs = IntView("slab_colors", host_slabs.size());
-  auto h = Kokkos::create_mirror_view(c.slabs);
-  for (size_t k = 0; k < host_slabs.size(); ++k) h(k) = host_slabs[k];
-  Kokkos::deep_copy(c.slabs, h);
-  return c;
-}
-
-// Overwrites f (and, with friction, torque) with the pair contact forces plus m g.
+// Overwrites f (and, with friction, torque) with the pair contact forces plus m g. Pair by pair: the
+// sweep of builds without SIMD lanes, and the reference the lanes sweep is tested against.
 template <bool Friction>
-void compute_pair_forces_colored(const Particles& p, const Box& box, const NeighborList& list, const CellList& cells,
-                                 const SlabColoring& coloring, const HookeParams& hp, const Vec3& gravity, double dt,
-                                 bool update_history) {
+void compute_pair_forces_colored_scalar(const Particles& p, const Box& box, const NeighborList& list,
+                                        const CellList& cells, const SlabColoring& coloring, const HookeParams& hp,
+                                        const Vec3& gravity, double dt, bool update_history) {
   const PairSlotEvaluator slot(p, box, hp, dt, update_history);
   auto f = p.f;
   auto torque = p.torque;
-  auto mass = p.mass;
   auto radius = p.radius;
   // The owned slots, packed by rows: this sweep reads them (and writes their history) in order.
   auto owned_offset = list.owned_offset;
@@ -64,13 +36,8 @@ void compute_pair_forces_colored(const Particles& p, const Box& box, const Neigh
   auto sorted = cells.sorted;
   auto slabs = coloring.slabs;
   const int per_slab = cells.grid.cells_per_slab();
-  const Vec3 g = gravity;
 
-  Kokkos::parallel_for(
-      "kdem::pair_forces_colored::init", Kokkos::RangePolicy<ExecSpace>(0, p.n), KOKKOS_LAMBDA(int i) {
-        store3(f, i, mass(i) * g);
-        if (Friction) store3(torque, i, {0.0, 0.0, 0.0});
-      });
+  reset_forces_to_gravity<Friction>(p, gravity);
   for (int color = 0; color < coloring.colors(); ++color) {
     Kokkos::parallel_for(
         Friction ? "kdem::pair_forces_colored<friction>" : "kdem::pair_forces_colored<frictionless>",
@@ -108,6 +75,18 @@ void compute_pair_forces_colored(const Particles& p, const Box& box, const Neigh
           }
         });
   }
+}
+
+// The colored sweep: contacts on SIMD lanes where the build has them (same bits), else pair by pair.
+template <bool Friction>
+void compute_pair_forces_colored(const Particles& p, const Box& box, const NeighborList& list, const CellList& cells,
+                                 const SlabColoring& coloring, const HookeParams& hp, const Vec3& gravity, double dt,
+                                 bool update_history) {
+#if KDEM_CPU_LANES
+  compute_pair_forces_colored_batched<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history);
+#else
+  compute_pair_forces_colored_scalar<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history);
+#endif
 }
 
 }  // namespace kdem

@@ -2,6 +2,15 @@
 // Execution and memory spaces, and the View types every kernel shares.
 #include <Kokkos_Core.hpp>
 
+// SIMD lanes (kdem/lanes.hpp) for the CPU pair sweep: x86-64 with GCC or Clang vector extensions, in
+// builds whose default backend runs on the host (a CUDA, HIP or SYCL build runs kernels on the device).
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(KOKKOS_ENABLE_CUDA) && \
+    !defined(KOKKOS_ENABLE_HIP) && !defined(KOKKOS_ENABLE_SYCL)
+#define KDEM_CPU_LANES 1
+#else
+#define KDEM_CPU_LANES 0
+#endif
+
 namespace kdem {
 
 using ExecSpace = Kokkos::DefaultExecutionSpace;

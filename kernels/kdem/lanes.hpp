@@ -1,0 +1,41 @@
+#pragma once
+// Fixed-width SIMD lanes of doubles for CPU kernels (GCC/Clang vector extensions): W lanes per
+// register, W = 4 where AVX is enabled, else W = 2 (SSE2, every x86-64). Lane arithmetic is IEEE
+// per lane, so a kernel written on lanes gives the bits of the same scalar expressions.
+// Host code only: included where KDEM_CPU_LANES (kdem/types.hpp) is set, never in a device build.
+#include <immintrin.h>
+
+namespace kdem::lanes {
+
+#if defined(__AVX__)
+constexpr int W = 4;
+typedef double D __attribute__((vector_size(32)));
+typedef long long M __attribute__((vector_size(32)));
+inline D sqrt(D a) { return (D)_mm256_sqrt_pd((__m256d)a); }
+#else
+constexpr int W = 2;
+typedef double D __attribute__((vector_size(16)));
+typedef long long M __attribute__((vector_size(16)));
+inline D sqrt(D a) { return (D)_mm_sqrt_pd((__m128d)a); }
+#endif
+
+inline D broadcast(double s) { return D{} + s; }
+// |a| by clearing the sign bit, as fabs does (a select on a < 0 would keep -0.0).
+inline D abs(D a) { return (D)((M)a & (M{} + 0x7fffffffffffffffLL)); }
+inline bool any(M m) {
+  long long r = 0;
+  for (int k = 0; k < W; ++k) r |= m[k];
+  return r != 0;
+}
+
+struct V3 {
+  D x, y, z;
+};
+inline V3 operator+(const V3& a, const V3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator-(const V3& a, const V3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator*(D s, const V3& a) { return {s * a.x, s * a.y, s * a.z}; }
+inline D dot(const V3& a, const V3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V3 cross(const V3& a, const V3& b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+inline V3 select(M m, const V3& a, const V3& b) { return {m ? a.x : b.x, m ? a.y : b.y, m ? a.z : b.z}; }
+
+}  // namespace kdem::lanes

@@ -1,0 +1,225 @@
+#pragma once
+// The colored pair sweep (compute_pair_forces_colored_scalar in pair_forces_colored.hpp) with the contact law evaluated lanes::W contacts
+// at a time, for CPU backends. Each slab's thread gathers its touching pairs into a batch (structure
+// of arrays, so lanes load with vector instructions), evaluates the batch on SIMD lanes, then applies
+// the results in the scalar sweep's order: the same additions in the same order, so the forces,
+// torques and histories have the scalar sweep's bits (tests/test_pair_batched.cpp).
+#include "kdem/types.hpp"
+
+#if KDEM_CPU_LANES
+#include <cstring>
+
+#include "kdem/contact_hooke_history_lanes.hpp"
+#include "kdem/cell_list.hpp"
+#include "kdem/force_reset.hpp"
+#include "kdem/neighbor_list.hpp"
+#include "kdem/pair_slot.hpp"
+#include "kdem/slab_coloring.hpp"
+
+namespace kdem {
+
+// Touching pairs of consecutive rows, waiting to be evaluated, and the rows they came from.
+struct ContactBatch {
+  static constexpr int kPairs = 128;  // a multiple of lanes::W
+  static constexpr int kRows = 64;
+  // Per pair: inputs of the contact law, then (in place) its outputs.
+  alignas(64) double dx[kPairs], dy[kPairs], dz[kPairs], rsq[kPairs], radsum[kPairs];
+  alignas(64) double vx[kPairs], vy[kPairs], vz[kPairs];  // v_rel
+  alignas(64) double wx[kPairs], wy[kPairs], wz[kPairs];  // w_sum
+  alignas(64) double mi[kPairs], mj[kPairs];
+  alignas(64) double sx[kPairs], sy[kPairs], sz[kPairs];  // shear in, shear out
+  alignas(64) double fx[kPairs], fy[kPairs], fz[kPairs];  // force on the owner
+  alignas(64) double lx[kPairs], ly[kPairs], lz[kPairs];  // torque lever
+  int slot[kPairs], partner[kPairs];
+  int pairs = 0;
+  // Per row: the owner, where its pairs end, and whether the row ends in this batch.
+  int row_owner[kRows], row_end[kRows];
+  bool row_done[kRows];
+  int rows = 0;
+};
+
+namespace batched_detail {
+
+inline lanes::D load(const double* a, int k) {
+  lanes::D v;
+  std::memcpy(&v, a + k, sizeof v);
+  return v;
+}
+inline void store(double* a, int k, lanes::D v) { std::memcpy(a + k, &v, sizeof v); }
+
+// Evaluates every pair in the batch (padded to whole lanes with copies of the last pair).
+template <bool Friction>
+inline void evaluate(ContactBatch& b, const HookeParams& hp, double dt, bool update_history) {
+  using namespace lanes;
+  const int n = b.pairs;
+  const int padded = (n + W - 1) / W * W;
+  for (int k = n; k < padded; ++k) {
+    double* cols[] = {b.dx, b.dy, b.dz, b.rsq, b.radsum, b.vx, b.vy, b.vz, b.wx, b.wy, b.wz,
+                      b.mi, b.mj, b.sx, b.sy, b.sz};
+    for (double* c : cols) c[k] = c[n - 1];
+  }
+  for (int k = 0; k < padded; k += W) {
+    const V3 del = {load(b.dx, k), load(b.dy, k), load(b.dz, k)};
+    const D mi = load(b.mi, k), mj = load(b.mj, k);
+    const D meff = mi * mj / (mi + mj);
+    const V3 v_rel = {load(b.vx, k), load(b.vy, k), load(b.vz, k)};
+    V3 w_sum = {D{}, D{}, D{}}, shear = {D{}, D{}, D{}};
+    if (Friction) {
+      w_sum = {load(b.wx, k), load(b.wy, k), load(b.wz, k)};
+      shear = {load(b.sx, k), load(b.sy, k), load(b.sz, k)};
+    }
+    const ContactForces cf = lanes::hooke_history_contact<Friction>(hp, del, load(b.rsq, k), load(b.radsum, k),
+                                                                    v_rel, w_sum, meff, dt, update_history, shear);
+    store(b.fx, k, cf.force.x);
+    store(b.fy, k, cf.force.y);
+    store(b.fz, k, cf.force.z);
+    if (Friction) {
+      store(b.lx, k, cf.torque_lever.x);
+      store(b.ly, k, cf.torque_lever.y);
+      store(b.lz, k, cf.torque_lever.z);
+      store(b.sx, k, shear.x);
+      store(b.sy, k, shear.y);
+      store(b.sz, k, shear.z);
+    }
+  }
+}
+
+}  // namespace batched_detail
+
+// Overwrites f (and, with friction, torque) with the pair contact forces plus m g, as
+// compute_pair_forces_colored_scalar.
+template <bool Friction>
+void compute_pair_forces_colored_batched(const Particles& p, const Box& box, const NeighborList& list,
+                                         const CellList& cells, const SlabColoring& coloring, const HookeParams& hp,
+                                         const Vec3& gravity, double dt, bool update_history) {
+  auto x = p.x;
+  auto v = p.v;
+  auto omega = p.omega;
+  auto f = p.f;
+  auto torque = p.torque;
+  auto mass = p.mass;
+  auto radius = p.radius;
+  auto owned_offset = list.owned_offset;
+  auto pairs = list.owned_pairs;
+  auto history = list.history;
+  auto cell_start = cells.cell_start;
+  auto sorted = cells.sorted;
+  auto slabs = coloring.slabs;
+  const int per_slab = cells.grid.cells_per_slab();
+  const Box bx = box;
+  const HookeParams contact = hp;
+  const int total_pairs = static_cast<int>(pairs.extent(0));
+  constexpr int kPrefetchAhead = 8;
+
+  reset_forces_to_gravity<Friction>(p, gravity);
+  for (int color = 0; color < coloring.colors(); ++color) {
+    Kokkos::parallel_for(
+        Friction ? "kdem::pair_forces_batched<friction>" : "kdem::pair_forces_batched<frictionless>",
+        Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>(coloring.offsets[color],
+                                                                          coloring.offsets[color + 1]),
+        KOKKOS_LAMBDA(int q) {
+          ContactBatch b;
+          // The sums of the row being applied; a row may span two batches.
+          Vec3 fi = {0.0, 0.0, 0.0}, lever_i = {0.0, 0.0, 0.0};
+          auto flush = [&]() {
+            if (b.pairs > 0) batched_detail::evaluate<Friction>(b, contact, dt, update_history);
+            int k = 0;
+            for (int r = 0; r < b.rows; ++r) {
+              const int i = b.row_owner[r];
+              for (; k < b.row_end[r]; ++k) {
+                const int e = b.slot[k], j = b.partner[k];
+                if (Friction) store3(history, e, {b.sx[k], b.sy[k], b.sz[k]});
+                const Vec3 fk = {b.fx[k], b.fy[k], b.fz[k]};
+                fi += fk;
+                store3(f, j, load3(f, j) - fk);
+                if (Friction) {
+                  const Vec3 lk = {b.lx[k], b.ly[k], b.lz[k]};
+                  lever_i += lk;
+                  store3(torque, j, load3(torque, j) - radius(j) * lk);
+                }
+              }
+              if (b.row_done[r]) {
+                store3(f, i, load3(f, i) + fi);
+                if (Friction) store3(torque, i, load3(torque, i) - radius(i) * lever_i);
+                fi = {0.0, 0.0, 0.0};
+                lever_i = {0.0, 0.0, 0.0};
+              }
+            }
+            b.pairs = 0;
+            b.rows = 0;
+          };
+          auto close_row = [&](int i, bool done) {
+            b.row_owner[b.rows] = i;
+            b.row_end[b.rows] = b.pairs;
+            b.row_done[b.rows] = done;
+            ++b.rows;
+          };
+
+          const int slab = slabs(q);
+          const int begin = cell_start(slab * per_slab), end = cell_start((slab + 1) * per_slab);
+          for (int s = begin; s < end; ++s) {
+            const int i = sorted(s);
+            const Vec3 xi = load3(x, i), vi = load3(v, i);
+            const double ri = radius(i), mi = mass(i);
+            const Vec3 wi = Friction ? ri * load3(omega, i) : Vec3{0.0, 0.0, 0.0};
+            const int e_end = owned_offset(i + 1);
+            for (int e = owned_offset(i); e < e_end; ++e) {
+              if (e + kPrefetchAhead < total_pairs) {
+                // The partners of later rows lie up to a slab ahead in memory, where the hardware
+                // prefetcher has not been: ask for their lines while this pair is gathered.
+                const int ja = pairs(e + kPrefetchAhead, 0);
+                __builtin_prefetch(&x(ja, 0));
+                __builtin_prefetch(&v(ja, 0));
+                __builtin_prefetch(&f(ja, 0), 1);
+                if (Friction) {
+                  __builtin_prefetch(&omega(ja, 0));
+                  __builtin_prefetch(&torque(ja, 0), 1);
+                }
+              }
+              const int j = pairs(e, 0);
+              const Vec3 del = bx.apply_image(xi - load3(x, j), pairs(e, 1));
+              const double rsq = dot(del, del);
+              const double rj = radius(j);
+              const double radsum = ri + rj;
+              if (rsq >= radsum * radsum) {
+                if (Friction && PairSlotEvaluator::nonzero(load3(history, e))) store3(history, e, {0.0, 0.0, 0.0});
+                continue;
+              }
+              if (b.pairs == ContactBatch::kPairs) {  // full in mid-row: the row goes on in the next batch
+                close_row(i, false);
+                flush();
+              }
+              const int k = b.pairs++;
+              b.slot[k] = e;
+              b.partner[k] = j;
+              b.dx[k] = del.x;
+              b.dy[k] = del.y;
+              b.dz[k] = del.z;
+              b.rsq[k] = rsq;
+              b.radsum[k] = radsum;
+              b.mi[k] = mi;
+              b.mj[k] = mass(j);
+              const Vec3 vr = vi - load3(v, j);
+              b.vx[k] = vr.x;
+              b.vy[k] = vr.y;
+              b.vz[k] = vr.z;
+              if (Friction) {
+                const Vec3 ws = wi + rj * load3(omega, j);
+                b.wx[k] = ws.x;
+                b.wy[k] = ws.y;
+                b.wz[k] = ws.z;
+                b.sx[k] = history(e, 0);
+                b.sy[k] = history(e, 1);
+                b.sz[k] = history(e, 2);
+              }
+            }
+            close_row(i, true);
+            if (b.rows == ContactBatch::kRows) flush();
+          }
+          flush();
+        });
+  }
+}
+
+}  // namespace kdem
+#endif
