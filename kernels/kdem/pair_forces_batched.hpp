@@ -1,16 +1,17 @@
 #pragma once
-// The colored pair sweep (compute_pair_forces_colored_scalar in pair_forces_colored.hpp) with the contact law evaluated lanes::W contacts
-// at a time, for CPU backends. Each slab's thread gathers its touching pairs into a batch (structure
-// of arrays, so lanes load with vector instructions), evaluates the batch on SIMD lanes, then applies
-// the results in the scalar sweep's order: the same additions in the same order, so the forces,
-// torques and histories have the scalar sweep's bits (tests/test_pair_batched.cpp).
+// The colored pair sweep (compute_pair_forces_colored_scalar, pair_forces_colored.hpp) with the
+// contact law evaluated lanes::W contacts at a time, for CPU backends. Each slab's thread gathers its
+// touching pairs into a batch (structure of arrays, so lanes load with vector instructions),
+// evaluates the batch on SIMD lanes, then applies the results in the scalar sweep's order: the same
+// additions in the same order, so the forces, torques and histories have the scalar sweep's bits
+// (tests/test_pair_batched.cpp).
 #include "kdem/types.hpp"
 
 #if KDEM_CPU_LANES
 #include <cstring>
 
-#include "kdem/contact_hooke_history_lanes.hpp"
 #include "kdem/cell_list.hpp"
+#include "kdem/contact_hooke_history_lanes.hpp"
 #include "kdem/force_reset.hpp"
 #include "kdem/neighbor_list.hpp"
 #include "kdem/pair_slot.hpp"
