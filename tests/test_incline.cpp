@@ -15,10 +15,14 @@ struct SlopeMotion {
   double speed;         // downhill speed at the end
 };
 
-SlopeMotion run_on_slope(double theta_deg, double mu) {
+// particle_mu is the particles' own friction, which a lone sphere never uses: only the wall's
+// friction acts. It selects which kernels run (no particle friction: no pair history or torque).
+SlopeMotion run_on_slope(double theta_deg, double mu, double particle_mu,
+                         PairKernel kernel = PairKernel::automatic) {
   const double th = theta_deg * M_PI / 180.0, g = 981.0, r = 0.05;
   const HookeParams c = test::spec_contact(mu);
-  EngineSettings s = test::open_box(10.0, c, {0.0, -g, 0.0});
+  EngineSettings s = test::open_box(10.0, test::spec_contact(particle_mu), {0.0, -g, 0.0});
+  s.pair_kernel = kernel;
   const Vec3 n = {-std::sin(th), std::cos(th), 0.0};
   const Vec3 downhill = {-std::cos(th), -std::sin(th), 0.0};
   const double m = sphere_mass(r, 2.5);
@@ -59,7 +63,7 @@ SlopeMotion run_on_slope(double theta_deg, double mu) {
 TEST_CASE("sphere rolls down a frictional incline with a = 5/7 g sin(theta)", "[physics][friction][incline]") {
   const double th = 30.0, g = 981.0;
   REQUIRE(0.5 > 2.0 / 7.0 * std::tan(th * M_PI / 180.0));
-  const SlopeMotion m = run_on_slope(th, 0.5);
+  const SlopeMotion m = run_on_slope(th, 0.5, 0.5);
   INFO("a = " << m.acceleration << " slip speed " << m.slip_speed << " speed " << m.speed);
   CHECK(m.acceleration == Approx(5.0 / 7.0 * g * std::sin(th * M_PI / 180.0)).epsilon(1e-3));
   CHECK(m.slip_speed < 1e-3 * m.speed);
@@ -68,9 +72,21 @@ TEST_CASE("sphere rolls down a frictional incline with a = 5/7 g sin(theta)", "[
 TEST_CASE("sphere slides down an incline with a = g (sin(theta) - mu cos(theta))", "[physics][friction][incline]") {
   const double th = 30.0, g = 981.0, mu = 0.05;
   REQUIRE(mu < 2.0 / 7.0 * std::tan(th * M_PI / 180.0));
-  const SlopeMotion m = run_on_slope(th, mu);
+  const SlopeMotion m = run_on_slope(th, mu, mu);
   const double t = th * M_PI / 180.0;
   INFO("a = " << m.acceleration << " slip speed " << m.slip_speed << " speed " << m.speed);
   CHECK(m.acceleration == Approx(g * (std::sin(t) - mu * std::cos(t))).epsilon(1e-3));
   CHECK(m.slip_speed > 0.1 * m.speed);
+}
+
+// A frictional wall under frictionless particles: the engine then has no pair friction but must
+// still integrate rotation and start each step's torque from zero, or the wall's torque piles up.
+TEST_CASE("sphere rolls down a frictional incline under frictionless particle contacts", "[physics][friction][incline]") {
+  const double th = 30.0, g = 981.0;
+  const PairKernel kernel = GENERATE(PairKernel::colored, PairKernel::full_list);
+  const SlopeMotion m = run_on_slope(th, 0.5, 0.0, kernel);
+  INFO("kernel " << (kernel == PairKernel::colored ? "colored" : "full_list"));
+  INFO("a = " << m.acceleration << " slip speed " << m.slip_speed << " speed " << m.speed);
+  CHECK(m.acceleration == Approx(5.0 / 7.0 * g * std::sin(th * M_PI / 180.0)).epsilon(1e-3));
+  CHECK(m.slip_speed < 1e-3 * m.speed);
 }

@@ -142,6 +142,9 @@ void Simulation::compute_forces(bool update_history) {
     times_.pair += timer.seconds();
     timer.reset();
   }
+  // Without particle friction the pair kernels leave torque alone, but frictional walls add to it
+  // and rotation is integrated: it must start from zero every time, as the forces do.
+  if (!friction_ && wall_friction_) Kokkos::deep_copy(p_.torque, 0.0);
   if (any_wall_active_) {
     const int nw = refresh_wall_candidates();
     if (wall_friction_)
