@@ -58,8 +58,10 @@ inline PlaneWall plane_wall(Vec3 point, Vec3 normal, HookeParams c) {
 }
 
 // A dense frictional pile on a tilted wall and a floor, periodic in z, run until contacts and
-// history are well developed.
-inline Simulation frictional_pile(int reorder_every, PairKernel kernel) {
+// history are well developed. particle_mu and wall_mu_scale (on the floor's 0.3 and the tilted
+// wall's 0.5) select other friction combinations.
+inline Simulation frictional_pile(int reorder_every, PairKernel kernel, double particle_mu = 0.5,
+                                  double wall_mu_scale = 1.0) {
   SceneConfig c;
   c.dt = 1e-6;
   c.lo = {0, 0, 0};
@@ -73,18 +75,18 @@ inline Simulation frictional_pile(int reorder_every, PairKernel kernel) {
   c.insert_lo = {0.0, 0.1, 0.0};
   c.insert_hi = {1.2, 1.2, 0.45};
   c.initial_speed = 0.0;
-  c.kn = 2.568e6, c.kt = 2.0 / 7.0 * c.kn, c.gamma_n = 5.094e3, c.gamma_t = 0.5 * c.gamma_n, c.mu = 0.5;
+  c.kn = 2.568e6, c.kt = 2.0 / 7.0 * c.kn, c.gamma_n = 5.094e3, c.gamma_t = 0.5 * c.gamma_n, c.mu = particle_mu;
   c.skin = 0.01;
   c.reorder_every = reorder_every;
   c.seed = 7;
   WallConfig floor;
   floor.point = {0, 0.05, 0};
   floor.normal = {0, 1, 0};
-  floor.mu = 0.3;
+  floor.mu = 0.3 * wall_mu_scale;
   WallConfig tilt;
   tilt.point = {0, 0.3, 0};
   tilt.normal = {-0.3420201433256687, 0.9396926207859084, 0};
-  tilt.mu = 0.5;
+  tilt.mu = 0.5 * wall_mu_scale;
   tilt.bounded = true;
   tilt.along = {0.9396926207859084, 0.3420201433256687, 0};
   tilt.s_lo = 0.0, tilt.s_hi = 0.7;

@@ -150,3 +150,43 @@ TEST_CASE("a gate wall holds a sphere while on and lets it fall when switched of
   edge.run(20000);
   CHECK(to_host(edge.particles()).x(0, 1) < 0.0);
 }
+
+// step() fuses the force reset into the first half step and the wall pass into the second; with
+// profiling on it runs every kernel on its own (to time it). Both must give the same bits, over
+// steps with neighbour rebuilds and spatial reorders, for each combination of particle and wall
+// friction (they select different fused kernels) and both pair kernels.
+TEST_CASE("the fused passes of a step give the bits of the kernels run one by one", "[engine][walls]") {
+  struct Friction {
+    double particle_mu, wall_mu_scale;
+  };
+  const Friction fr = GENERATE(Friction{0.5, 1.0}, Friction{0.0, 1.0}, Friction{0.5, 0.0}, Friction{0.0, 0.0});
+  const PairKernel kernel = GENERATE(PairKernel::colored, PairKernel::full_list);
+  INFO("particle mu " << fr.particle_mu << ", wall mu x " << fr.wall_mu_scale << ", "
+                      << (kernel == PairKernel::colored ? "colored" : "full list"));
+  Simulation fused = test::frictional_pile(1, kernel, fr.particle_mu, fr.wall_mu_scale);
+  Simulation one_by_one = test::frictional_pile(1, kernel, fr.particle_mu, fr.wall_mu_scale);
+  one_by_one.set_profiling(true);
+  fused.setup();
+  one_by_one.setup();
+  const long builds_before = fused.neighbor_builds();
+  for (int k = 0; k < 7000; ++k) {  // 7 ms of falling from rest: four rebuilds
+    fused.step();
+    one_by_one.step();
+  }
+  INFO("neighbour builds " << builds_before << " -> " << fused.neighbor_builds());
+  REQUIRE(fused.neighbor_builds() > builds_before + 2);  // rebuilds (with reorders) happened
+  REQUIRE(fused.neighbor_builds() == one_by_one.neighbor_builds());
+  const HostParticles a = to_host(fused.particles()), b = to_host(one_by_one.particles());
+  REQUIRE(a.n == b.n);
+  long differing = 0;
+  double max_speed = 0.0;
+  for (int i = 0; i < a.n; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      differing += a.x(i, c) != b.x(i, c) || a.v(i, c) != b.v(i, c) || a.omega(i, c) != b.omega(i, c) ||
+                   a.f(i, c) != b.f(i, c) || a.torque(i, c) != b.torque(i, c);
+      max_speed = std::max(max_speed, std::fabs(a.v(i, c)));
+    }
+  }
+  CHECK(max_speed > 1.0);  // the pile is still moving: the comparison sees dynamics
+  CHECK(differing == 0);
+}

@@ -7,6 +7,10 @@
 
 namespace kdem {
 
+// Whether a colored sweep resets f and torque itself, or finds them reset already (the first half
+// step does it in the same pass when the engine steps: initial_integrate<..., true>).
+enum class ForceStart { reset, already_reset };
+
 template <bool Friction>
 void reset_forces_to_gravity(const Particles& p, const Vec3& gravity) {
   auto f = p.f;

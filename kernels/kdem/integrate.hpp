@@ -2,15 +2,41 @@
 // Velocity Verlet for translation and rotation of solid spheres (I = 0.4 m r^2), in the operation
 // order of LAMMPS `fix nve/sphere` so that both codes round alike.
 #include "kdem/particles.hpp"
+#include "kdem/vec3.hpp"
 
 namespace kdem {
 
 constexpr double kSphereInertia = 0.4;
 
+// The second half kick of one particle, with the forces at the new positions. A functor so the
+// kernels that fuse other work into the second half step (integrate_walls.hpp) kick alike.
+template <bool Rotation>
+struct HalfKick {
+  Vec3View v, f, omega, torque;
+  ScalarView radius, mass;
+  double dtf, dtfrotate;
+
+  HalfKick(const Particles& p, double dt)
+      : v(p.v), f(p.f), omega(p.omega), torque(p.torque), radius(p.radius), mass(p.mass), dtf(0.5 * dt),
+        dtfrotate(0.5 * dt / kSphereInertia) {}
+
+  KOKKOS_INLINE_FUNCTION void operator()(int i) const {
+    const double dtfm = dtf / mass(i);
+    for (int a = 0; a < 3; ++a) v(i, a) += dtfm * f(i, a);
+    if (Rotation) {
+      const double dtirotate = dtfrotate / (radius(i) * radius(i) * mass(i));
+      for (int a = 0; a < 3; ++a) omega(i, a) += dtirotate * torque(i, a);
+    }
+  }
+};
+
 // First half kick and drift. Returns the largest squared displacement since x_ref (the positions
 // at the last neighbour build), fused in so the rebuild check costs no extra pass over memory.
-template <bool Rotation>
-double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref) {
+// With ResetForces, each particle's force then restarts at m g (and, with Rotation, its torque at
+// zero), which is where the colored pair sweep starts adding contacts: this saves that sweep its
+// own reset pass. The values are those of reset_forces_to_gravity, bit for bit.
+template <bool Rotation, bool ResetForces = false>
+double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref, const Vec3& gravity = {0.0, 0.0, 0.0}) {
   auto x = p.x;
   auto v = p.v;
   auto f = p.f;
@@ -20,9 +46,11 @@ double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref) {
   auto mass = p.mass;
   const double dtf = 0.5 * dt;
   const double dtfrotate = dtf / kSphereInertia;
+  const Vec3 g = gravity;
   double max_disp_sq = 0.0;
   Kokkos::parallel_reduce(
-      "kdem::initial_integrate", Kokkos::RangePolicy<ExecSpace>(0, p.n),
+      ResetForces ? "kdem::initial_integrate+reset_forces" : "kdem::initial_integrate",
+      Kokkos::RangePolicy<ExecSpace>(0, p.n),
       KOKKOS_LAMBDA(int i, double& local_max) {
         const double dtfm = dtf / mass(i);
         double d2 = 0.0;
@@ -36,6 +64,10 @@ double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref) {
           const double dtirotate = dtfrotate / (radius(i) * radius(i) * mass(i));
           for (int a = 0; a < 3; ++a) omega(i, a) += dtirotate * torque(i, a);
         }
+        if (ResetForces) {
+          store3(f, i, mass(i) * g);
+          if (Rotation) store3(torque, i, {0.0, 0.0, 0.0});
+        }
         if (d2 > local_max) local_max = d2;
       },
       Kokkos::Max<double>(max_disp_sq));
@@ -45,23 +77,7 @@ double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref) {
 // Second half kick, with the forces at the new positions.
 template <bool Rotation>
 void final_integrate(const Particles& p, double dt) {
-  auto v = p.v;
-  auto f = p.f;
-  auto omega = p.omega;
-  auto torque = p.torque;
-  auto radius = p.radius;
-  auto mass = p.mass;
-  const double dtf = 0.5 * dt;
-  const double dtfrotate = dtf / kSphereInertia;
-  Kokkos::parallel_for(
-      "kdem::final_integrate", Kokkos::RangePolicy<ExecSpace>(0, p.n), KOKKOS_LAMBDA(int i) {
-        const double dtfm = dtf / mass(i);
-        for (int a = 0; a < 3; ++a) v(i, a) += dtfm * f(i, a);
-        if (Rotation) {
-          const double dtirotate = dtfrotate / (radius(i) * radius(i) * mass(i));
-          for (int a = 0; a < 3; ++a) omega(i, a) += dtirotate * torque(i, a);
-        }
-      });
+  Kokkos::parallel_for("kdem::final_integrate", Kokkos::RangePolicy<ExecSpace>(0, p.n), HalfKick<Rotation>(p, dt));
 }
 
 }  // namespace kdem

@@ -92,7 +92,8 @@ inline void evaluate(ContactBatch& b, const HookeParams& hp, double dt, bool upd
 template <bool Friction>
 void compute_pair_forces_colored_batched(const Particles& p, const Box& box, const NeighborList& list,
                                          const CellList& cells, const SlabColoring& coloring, const HookeParams& hp,
-                                         const Vec3& gravity, double dt, bool update_history) {
+                                         const Vec3& gravity, double dt, bool update_history,
+                                         ForceStart start = ForceStart::reset) {
   auto x = p.x;
   auto v = p.v;
   auto omega = p.omega;
@@ -112,7 +113,7 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
   const int total_pairs = static_cast<int>(pairs.extent(0));
   constexpr int kPrefetchAhead = 8;
 
-  reset_forces_to_gravity<Friction>(p, gravity);
+  if (start == ForceStart::reset) reset_forces_to_gravity<Friction>(p, gravity);
   for (int color = 0; color < coloring.colors(); ++color) {
     Kokkos::parallel_for(
         Friction ? "kdem::pair_forces_batched<friction>" : "kdem::pair_forces_batched<frictionless>",

@@ -23,7 +23,8 @@ namespace kdem {
 template <bool Friction>
 void compute_pair_forces_colored_scalar(const Particles& p, const Box& box, const NeighborList& list,
                                         const CellList& cells, const SlabColoring& coloring, const HookeParams& hp,
-                                        const Vec3& gravity, double dt, bool update_history) {
+                                        const Vec3& gravity, double dt, bool update_history,
+                                        ForceStart start = ForceStart::reset) {
   const PairSlotEvaluator slot(p, box, hp, dt, update_history);
   auto f = p.f;
   auto torque = p.torque;
@@ -37,7 +38,7 @@ void compute_pair_forces_colored_scalar(const Particles& p, const Box& box, cons
   auto slabs = coloring.slabs;
   const int per_slab = cells.grid.cells_per_slab();
 
-  reset_forces_to_gravity<Friction>(p, gravity);
+  if (start == ForceStart::reset) reset_forces_to_gravity<Friction>(p, gravity);
   for (int color = 0; color < coloring.colors(); ++color) {
     Kokkos::parallel_for(
         Friction ? "kdem::pair_forces_colored<friction>" : "kdem::pair_forces_colored<frictionless>",
@@ -81,11 +82,11 @@ void compute_pair_forces_colored_scalar(const Particles& p, const Box& box, cons
 template <bool Friction>
 void compute_pair_forces_colored(const Particles& p, const Box& box, const NeighborList& list, const CellList& cells,
                                  const SlabColoring& coloring, const HookeParams& hp, const Vec3& gravity, double dt,
-                                 bool update_history) {
+                                 bool update_history, ForceStart start = ForceStart::reset) {
 #if KDEM_CPU_LANES
-  compute_pair_forces_colored_batched<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history);
+  compute_pair_forces_colored_batched<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history, start);
 #else
-  compute_pair_forces_colored_scalar<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history);
+  compute_pair_forces_colored_scalar<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history, start);
 #endif
 }
 

@@ -43,6 +43,7 @@ using WallView = Kokkos::View<PlaneWall*, MemSpace>;
 struct WallCandidates {
   IntView particles;
   IntView masks;
+  IntView particle_masks;  // the same masks by particle index, 0 for the rest (for fused passes over all)
   int count = 0;
 };
 
@@ -72,6 +73,7 @@ inline void find_wall_candidates(const Particles& p, const WallView& walls, int 
       "kdem::wall_candidates::count", Kokkos::RangePolicy<ExecSpace>(0, p.n),
       KOKKOS_LAMBDA(int i, int& c) { c += mask(i) != 0 ? 1 : 0; }, count);
   out.count = count;
+  out.particle_masks = mask;
   out.particles = IntView("wall_candidates", count);
   out.masks = IntView("wall_candidate_masks", count);
   auto cand = out.particles;
@@ -89,65 +91,75 @@ inline void find_wall_candidates(const Particles& p, const WallView& walls, int 
       });
 }
 
-// Adds wall forces and torques for the candidates. wall_history is (n, nwalls, 3); empty when no
-// wall has friction.
+// The wall forces and torques on one particle, added to its f and torque, from the walls in its
+// candidate mask; wall_history is (n, nwalls, 3), empty when no wall has friction. A functor so the
+// wall pass and the second half step fused with it (integrate_walls.hpp) share one contact loop.
+template <bool Friction>
+struct WallContactSum {
+  Vec3View x, v, omega, f, torque;
+  ScalarView radius, mass;
+  HistoryView hist;
+  WallView walls;
+  int nwalls;
+  double dt;
+  bool update_history;
+
+  WallContactSum(const Particles& p, const WallView& w, int nw, const HistoryView& wall_history, double step,
+                 bool update)
+      : x(p.x), v(p.v), omega(p.omega), f(p.f), torque(p.torque), radius(p.radius), mass(p.mass),
+        hist(wall_history), walls(w), nwalls(nw), dt(step), update_history(update) {}
+
+  KOKKOS_INLINE_FUNCTION void operator()(int i, int near) const {
+    const Vec3 xi = load3(x, i);
+    const double ri = radius(i);
+    Vec3 fi = {0.0, 0.0, 0.0};
+    Vec3 lever = {0.0, 0.0, 0.0};
+    bool touched = false;
+    for (int w = 0; w < nwalls; ++w) {
+      if (!(near & (1 << w))) continue;  // out of reach: no contact, no history
+      const PlaneWall& wall = walls(w);
+      Vec3 del;
+      const bool in_front = wall.active && wall_branch(wall, xi, del);
+      const double rsq = in_front ? dot(del, del) : 0.0;
+      if (!in_front || rsq >= ri * ri) {
+        if (Friction)
+          for (int a = 0; a < 3; ++a) hist(i, w, a) = 0.0;
+        continue;
+      }
+      Vec3 shear = {0.0, 0.0, 0.0};
+      Vec3 w_sum = {0.0, 0.0, 0.0};
+      if (Friction) {
+        shear = {hist(i, w, 0), hist(i, w, 1), hist(i, w, 2)};
+        w_sum = ri * load3(omega, i);
+      }
+      const ContactForce cf = hooke_history_contact<Friction>(wall.contact, del, rsq, ri, load3(v, i), w_sum, mass(i),
+                                                              dt, update_history, shear);
+      fi += cf.force;
+      touched = true;
+      if (Friction) {
+        lever += cf.torque_lever;
+        hist(i, w, 0) = shear.x;
+        hist(i, w, 1) = shear.y;
+        hist(i, w, 2) = shear.z;
+      }
+    }
+    if (touched) {
+      store3(f, i, load3(f, i) + fi);
+      if (Friction) store3(torque, i, load3(torque, i) - ri * lever);
+    }
+  }
+};
+
+// Adds wall forces and torques for the candidates.
 template <bool Friction>
 void add_wall_forces(const Particles& p, const WallView& walls, int nwalls, const WallCandidates& candidates,
                      const HistoryView& wall_history, double dt, bool update_history) {
-  auto x = p.x;
-  auto v = p.v;
-  auto omega = p.omega;
-  auto f = p.f;
-  auto torque = p.torque;
-  auto radius = p.radius;
-  auto mass = p.mass;
-  auto hist = wall_history;
-  auto wl = walls;
+  const WallContactSum<Friction> sum(p, walls, nwalls, wall_history, dt, update_history);
   auto cand = candidates.particles;
   auto cmask = candidates.masks;
   Kokkos::parallel_for(
       Friction ? "kdem::wall_forces<friction>" : "kdem::wall_forces<frictionless>",
-      Kokkos::RangePolicy<ExecSpace>(0, candidates.count), KOKKOS_LAMBDA(int c) {
-        const int i = cand(c);
-        const int near = cmask(c);
-        const Vec3 xi = load3(x, i);
-        const double ri = radius(i);
-        Vec3 fi = {0.0, 0.0, 0.0};
-        Vec3 lever = {0.0, 0.0, 0.0};
-        bool touched = false;
-        for (int w = 0; w < nwalls; ++w) {
-          if (!(near & (1 << w))) continue;  // out of reach: no contact, no history
-          const PlaneWall& wall = wl(w);
-          Vec3 del;
-          const bool in_front = wall.active && wall_branch(wall, xi, del);
-          const double rsq = in_front ? dot(del, del) : 0.0;
-          if (!in_front || rsq >= ri * ri) {
-            if (Friction)
-              for (int a = 0; a < 3; ++a) hist(i, w, a) = 0.0;
-            continue;
-          }
-          Vec3 shear = {0.0, 0.0, 0.0};
-          Vec3 w_sum = {0.0, 0.0, 0.0};
-          if (Friction) {
-            shear = {hist(i, w, 0), hist(i, w, 1), hist(i, w, 2)};
-            w_sum = ri * load3(omega, i);
-          }
-          const ContactForce cf = hooke_history_contact<Friction>(wall.contact, del, rsq, ri, load3(v, i), w_sum,
-                                                                  mass(i), dt, update_history, shear);
-          fi += cf.force;
-          touched = true;
-          if (Friction) {
-            lever += cf.torque_lever;
-            hist(i, w, 0) = shear.x;
-            hist(i, w, 1) = shear.y;
-            hist(i, w, 2) = shear.z;
-          }
-        }
-        if (touched) {
-          store3(f, i, load3(f, i) + fi);
-          if (Friction) store3(torque, i, load3(torque, i) - ri * lever);
-        }
-      });
+      Kokkos::RangePolicy<ExecSpace>(0, candidates.count), KOKKOS_LAMBDA(int c) { sum(cand(c), cmask(c)); });
 }
 
 }  // namespace kdem

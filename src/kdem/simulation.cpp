@@ -7,6 +7,7 @@
 
 #include "kdem/health.hpp"
 #include "kdem/integrate.hpp"
+#include "kdem/integrate_walls.hpp"
 #include "kdem/pair_forces.hpp"
 #include "kdem/particle_extent.hpp"
 #include "kdem/particle_ops.hpp"
@@ -123,15 +124,15 @@ void Simulation::build_list() {
   }
 }
 
-void Simulation::compute_forces(bool update_history) {
+void Simulation::compute_forces(bool update_history, ForceStart start, bool with_walls) {
   Kokkos::Timer timer;
   if (pair_kernel_ == PairKernel::colored) {
     if (friction_)
       compute_pair_forces_colored<true>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity, s_.dt,
-                                        update_history);
+                                        update_history, start);
     else
       compute_pair_forces_colored<false>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity, s_.dt,
-                                         update_history);
+                                         update_history, start);
   } else if (friction_) {
     compute_pair_forces<true>(p_, s_.box, list_, s_.contact, s_.gravity, s_.dt, update_history);
   } else {
@@ -144,8 +145,8 @@ void Simulation::compute_forces(bool update_history) {
   }
   // Without particle friction the pair kernels leave torque alone, but frictional walls add to it
   // and rotation is integrated: it must start from zero every time, as the forces do.
-  if (!friction_ && wall_friction_) Kokkos::deep_copy(p_.torque, 0.0);
-  if (any_wall_active_) {
+  if (!friction_ && wall_friction_ && start == ForceStart::reset) Kokkos::deep_copy(p_.torque, 0.0);
+  if (any_wall_active_ && with_walls) {
     const int nw = refresh_wall_candidates();
     if (wall_friction_)
       add_wall_forces<true>(p_, walls_, nw, wall_candidates_, wall_history_, s_.dt, update_history);
@@ -190,21 +191,42 @@ void Simulation::evaluate_forces() { compute_forces(false); }
 
 void Simulation::step() {
   const bool rotation = friction_ || wall_friction_;
+  // Unless kernels are timed one by one, the force reset rides in the first half step (for the
+  // colored sweep, which adds into f) and the wall pass in the second: two passes over the particles
+  // and two parallel regions fewer per step, with the same bits.
+  const bool fuse = !profile_;
+  const ForceStart start =
+      fuse && pair_kernel_ == PairKernel::colored ? ForceStart::already_reset : ForceStart::reset;
+  const bool reset_in_kick = start == ForceStart::already_reset;
   Kokkos::Timer timer;
-  const double max_d2 = rotation ? initial_integrate<true>(p_, s_.dt, list_.x_at_build)
-                                 : initial_integrate<false>(p_, s_.dt, list_.x_at_build);
+  const Vec3View& x_ref = list_.x_at_build;
+  const double max_d2 =
+      rotation ? (reset_in_kick ? initial_integrate<true, true>(p_, s_.dt, x_ref, s_.gravity)
+                                : initial_integrate<true>(p_, s_.dt, x_ref))
+               : (reset_in_kick ? initial_integrate<false, true>(p_, s_.dt, x_ref, s_.gravity)
+                                : initial_integrate<false>(p_, s_.dt, x_ref));
   if (profile_) times_.integrate += timer.seconds();  // the reduction already synchronised
   const double half_skin = 0.5 * s_.skin;
   if (max_d2 > half_skin * half_skin) {
     const bool reorder = s_.reorder_every > 0 && (list_.builds % s_.reorder_every) == 0;
-    rebuild_neighbors(reorder);
+    rebuild_neighbors(reorder);  // permutes f and torque with the particles: a reset stays a reset
   }
-  compute_forces(true);
+  const bool walls_in_kick = fuse && any_wall_active_;
+  compute_forces(true, start, !walls_in_kick);
   timer.reset();
-  if (rotation)
+  if (walls_in_kick) {
+    const int nw = refresh_wall_candidates();
+    if (wall_friction_)
+      add_wall_forces_and_final_integrate<true, true>(p_, walls_, nw, wall_candidates_, wall_history_, s_.dt, true);
+    else if (rotation)
+      add_wall_forces_and_final_integrate<true, false>(p_, walls_, nw, wall_candidates_, wall_history_, s_.dt, true);
+    else
+      add_wall_forces_and_final_integrate<false, false>(p_, walls_, nw, wall_candidates_, wall_history_, s_.dt, true);
+  } else if (rotation) {
     final_integrate<true>(p_, s_.dt);
-  else
+  } else {
     final_integrate<false>(p_, s_.dt);
+  }
   if (profile_) {
     Kokkos::fence();
     times_.integrate += timer.seconds();

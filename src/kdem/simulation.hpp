@@ -124,7 +124,9 @@ class Simulation {
 
  private:
   void validate_geometry() const;
-  void compute_forces(bool update_history);
+  // Pair (and, with_walls, wall) forces into f and torque. step() passes ForceStart::already_reset
+  // and no walls when its fused passes do those parts.
+  void compute_forces(bool update_history, ForceStart start = ForceStart::reset, bool with_walls = true);
   void apply_order(const IntView& order);  // gather every per-particle array (history rows too)
   void refresh_max_radius();
   void upload_walls();  // copies walls_host_ to the device and marks the wall candidates stale

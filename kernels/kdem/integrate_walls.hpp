@@ -1,0 +1,29 @@
+#pragma once
+// The wall pass and the second half kick in one pass over the particles: each particle's wall
+// forces are added (if it is a wall candidate) and then it is kicked. A wall force depends on its
+// own particle only, so this adds and kicks exactly as add_wall_forces followed by final_integrate,
+// bit for bit, with one parallel region and one sweep of memory instead of two. On a few thousand
+// particles over two threads a region's start and join is a sizeable part of a step.
+#include "kdem/integrate.hpp"
+#include "kdem/walls.hpp"
+
+namespace kdem {
+
+template <bool Rotation, bool WallFriction>
+void add_wall_forces_and_final_integrate(const Particles& p, const WallView& walls, int nwalls,
+                                         const WallCandidates& candidates, const HistoryView& wall_history, double dt,
+                                         bool update_history) {
+  static_assert(Rotation || !WallFriction, "wall friction turns the particles: rotation is integrated");
+  const WallContactSum<WallFriction> wall_sum(p, walls, nwalls, wall_history, dt, update_history);
+  const HalfKick<Rotation> kick(p, dt);
+  auto near_walls = candidates.particle_masks;
+  Kokkos::parallel_for(
+      WallFriction ? "kdem::wall_forces<friction>+final_integrate" : "kdem::wall_forces<frictionless>+final_integrate",
+      Kokkos::RangePolicy<ExecSpace>(0, p.n), KOKKOS_LAMBDA(int i) {
+        const int near = near_walls(i);
+        if (near != 0) wall_sum(i, near);
+        kick(i);
+      });
+}
+
+}  // namespace kdem
