@@ -11,6 +11,7 @@
 #include <cstring>
 
 #include "kdem/cell_list.hpp"
+#include "kdem/colored_sweep.hpp"
 #include "kdem/contact_hooke_history_lanes.hpp"
 #include "kdem/force_reset.hpp"
 #include "kdem/neighbor_list.hpp"
@@ -104,123 +105,114 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
   auto owned_offset = list.owned_offset;
   auto pairs = list.owned_pairs;
   auto history = list.history;
-  auto cell_start = cells.cell_start;
   auto sorted = cells.sorted;
-  auto slabs = coloring.slabs;
-  const int per_slab = cells.grid.cells_per_slab();
   const Box bx = box;
   const HookeParams contact = hp;
   const int total_pairs = static_cast<int>(pairs.extent(0));
   constexpr int kPrefetchAhead = 8;
 
   if (start == ForceStart::reset) reset_forces_to_gravity<Friction>(p, gravity);
-  for (int color = 0; color < coloring.colors(); ++color) {
-    Kokkos::parallel_for(
-        Friction ? "kdem::pair_forces_batched<friction>" : "kdem::pair_forces_batched<frictionless>",
-        Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>(coloring.offsets[color],
-                                                                          coloring.offsets[color + 1]),
-        KOKKOS_LAMBDA(int q) {
-          ContactBatch b;
-          // The sums of the row being applied; a row may span two batches.
-          Vec3 fi = {0.0, 0.0, 0.0}, lever_i = {0.0, 0.0, 0.0};
-          auto flush = [&]() {
-            if (b.pairs > 0) batched_detail::evaluate<Friction>(b, contact, dt, update_history);
-            int k = 0;
-            for (int r = 0; r < b.rows; ++r) {
-              const int i = b.row_owner[r];
-              for (; k < b.row_end[r]; ++k) {
-                const int e = b.slot[k], j = b.partner[k];
-                if (Friction) store3(history, e, {b.sx[k], b.sy[k], b.sz[k]});
-                const Vec3 fk = {b.fx[k], b.fy[k], b.fz[k]};
-                fi += fk;
-                store3(f, j, load3(f, j) - fk);
-                if (Friction) {
-                  const Vec3 lk = {b.lx[k], b.ly[k], b.lz[k]};
-                  lever_i += lk;
-                  store3(torque, j, load3(torque, j) - radius(j) * lk);
-                }
-              }
-              if (b.row_done[r]) {
-                store3(f, i, load3(f, i) + fi);
-                if (Friction) store3(torque, i, load3(torque, i) - radius(i) * lever_i);
-                fi = {0.0, 0.0, 0.0};
-                lever_i = {0.0, 0.0, 0.0};
-              }
-            }
-            b.pairs = 0;
-            b.rows = 0;
-          };
-          auto close_row = [&](int i, bool done) {
-            b.row_owner[b.rows] = i;
-            b.row_end[b.rows] = b.pairs;
-            b.row_done[b.rows] = done;
-            ++b.rows;
-          };
-
-          const int slab = slabs(q);
-          const int begin = cell_start(slab * per_slab), end = cell_start((slab + 1) * per_slab);
-          for (int s = begin; s < end; ++s) {
-            const int i = sorted(s);
-            const Vec3 xi = load3(x, i), vi = load3(v, i);
-            const double ri = radius(i), mi = mass(i);
-            const Vec3 wi = Friction ? ri * load3(omega, i) : Vec3{0.0, 0.0, 0.0};
-            const int e_end = owned_offset(i + 1);
-            for (int e = owned_offset(i); e < e_end; ++e) {
-              if (e + kPrefetchAhead < total_pairs) {
-                // The partners of later rows lie up to a slab ahead in memory, where the hardware
-                // prefetcher has not been: ask for their lines while this pair is gathered.
-                const int ja = pairs(e + kPrefetchAhead, 0);
-                __builtin_prefetch(&x(ja, 0));
-                __builtin_prefetch(&v(ja, 0));
-                __builtin_prefetch(&f(ja, 0), 1);
-                if (Friction) {
-                  __builtin_prefetch(&omega(ja, 0));
-                  __builtin_prefetch(&torque(ja, 0), 1);
-                }
-              }
-              const int j = pairs(e, 0);
-              const Vec3 del = bx.apply_image(xi - load3(x, j), pairs(e, 1));
-              const double rsq = dot(del, del);
-              const double rj = radius(j);
-              const double radsum = ri + rj;
-              if (rsq >= radsum * radsum) {
-                if (Friction && PairSlotEvaluator::nonzero(load3(history, e))) store3(history, e, {0.0, 0.0, 0.0});
-                continue;
-              }
-              if (b.pairs == ContactBatch::kPairs) {  // full in mid-row: the row goes on in the next batch
-                close_row(i, false);
-                flush();
-              }
-              const int k = b.pairs++;
-              b.slot[k] = e;
-              b.partner[k] = j;
-              b.dx[k] = del.x;
-              b.dy[k] = del.y;
-              b.dz[k] = del.z;
-              b.rsq[k] = rsq;
-              b.radsum[k] = radsum;
-              b.mi[k] = mi;
-              b.mj[k] = mass(j);
-              const Vec3 vr = vi - load3(v, j);
-              b.vx[k] = vr.x;
-              b.vy[k] = vr.y;
-              b.vz[k] = vr.z;
+  for_each_slab_by_color(
+      Friction ? "kdem::pair_forces_batched<friction>" : "kdem::pair_forces_batched<frictionless>", cells, coloring,
+      KOKKOS_LAMBDA(int begin, int end) {
+        ContactBatch b;
+        // The sums of the row being applied; a row may span two batches.
+        Vec3 fi = {0.0, 0.0, 0.0}, lever_i = {0.0, 0.0, 0.0};
+        auto flush = [&]() {
+          if (b.pairs > 0) batched_detail::evaluate<Friction>(b, contact, dt, update_history);
+          int k = 0;
+          for (int r = 0; r < b.rows; ++r) {
+            const int i = b.row_owner[r];
+            for (; k < b.row_end[r]; ++k) {
+              const int e = b.slot[k], j = b.partner[k];
+              if (Friction) store3(history, e, {b.sx[k], b.sy[k], b.sz[k]});
+              const Vec3 fk = {b.fx[k], b.fy[k], b.fz[k]};
+              fi += fk;
+              store3(f, j, load3(f, j) - fk);
               if (Friction) {
-                const Vec3 ws = wi + rj * load3(omega, j);
-                b.wx[k] = ws.x;
-                b.wy[k] = ws.y;
-                b.wz[k] = ws.z;
-                b.sx[k] = history(e, 0);
-                b.sy[k] = history(e, 1);
-                b.sz[k] = history(e, 2);
+                const Vec3 lk = {b.lx[k], b.ly[k], b.lz[k]};
+                lever_i += lk;
+                store3(torque, j, load3(torque, j) - radius(j) * lk);
               }
             }
-            close_row(i, true);
-            if (b.rows == ContactBatch::kRows) flush();
+            if (b.row_done[r]) {
+              store3(f, i, load3(f, i) + fi);
+              if (Friction) store3(torque, i, load3(torque, i) - radius(i) * lever_i);
+              fi = {0.0, 0.0, 0.0};
+              lever_i = {0.0, 0.0, 0.0};
+            }
           }
-          flush();
-        });
-  }
+          b.pairs = 0;
+          b.rows = 0;
+        };
+        auto close_row = [&](int i, bool done) {
+          b.row_owner[b.rows] = i;
+          b.row_end[b.rows] = b.pairs;
+          b.row_done[b.rows] = done;
+          ++b.rows;
+        };
+
+        for (int s = begin; s < end; ++s) {
+          const int i = sorted(s);
+          const Vec3 xi = load3(x, i), vi = load3(v, i);
+          const double ri = radius(i), mi = mass(i);
+          const Vec3 wi = Friction ? ri * load3(omega, i) : Vec3{0.0, 0.0, 0.0};
+          const int e_end = owned_offset(i + 1);
+          for (int e = owned_offset(i); e < e_end; ++e) {
+            if (e + kPrefetchAhead < total_pairs) {
+              // The partners of later rows lie up to a slab ahead in memory, where the hardware
+              // prefetcher has not been: ask for their lines while this pair is gathered.
+              const int ja = pairs(e + kPrefetchAhead, 0);
+              __builtin_prefetch(&x(ja, 0));
+              __builtin_prefetch(&v(ja, 0));
+              __builtin_prefetch(&f(ja, 0), 1);
+              if (Friction) {
+                __builtin_prefetch(&omega(ja, 0));
+                __builtin_prefetch(&torque(ja, 0), 1);
+              }
+            }
+            const int j = pairs(e, 0);
+            const Vec3 del = bx.apply_image(xi - load3(x, j), pairs(e, 1));
+            const double rsq = dot(del, del);
+            const double rj = radius(j);
+            const double radsum = ri + rj;
+            if (rsq >= radsum * radsum) {
+              if (Friction && PairSlotEvaluator::nonzero(load3(history, e))) store3(history, e, {0.0, 0.0, 0.0});
+              continue;
+            }
+            if (b.pairs == ContactBatch::kPairs) {  // full in mid-row: the row goes on in the next batch
+              close_row(i, false);
+              flush();
+            }
+            const int k = b.pairs++;
+            b.slot[k] = e;
+            b.partner[k] = j;
+            b.dx[k] = del.x;
+            b.dy[k] = del.y;
+            b.dz[k] = del.z;
+            b.rsq[k] = rsq;
+            b.radsum[k] = radsum;
+            b.mi[k] = mi;
+            b.mj[k] = mass(j);
+            const Vec3 vr = vi - load3(v, j);
+            b.vx[k] = vr.x;
+            b.vy[k] = vr.y;
+            b.vz[k] = vr.z;
+            if (Friction) {
+              const Vec3 ws = wi + rj * load3(omega, j);
+              b.wx[k] = ws.x;
+              b.wy[k] = ws.y;
+              b.wz[k] = ws.z;
+              b.sx[k] = history(e, 0);
+              b.sy[k] = history(e, 1);
+              b.sz[k] = history(e, 2);
+            }
+          }
+          close_row(i, true);
+          if (b.rows == ContactBatch::kRows) flush();
+        }
+        flush();
+      });
 }
 
 }  // namespace kdem

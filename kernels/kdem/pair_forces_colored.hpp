@@ -9,6 +9,7 @@
 // kernel (and across rebuild timings or particle orders) by round-off in the order of summation.
 #include "kdem/box.hpp"
 #include "kdem/cell_list.hpp"
+#include "kdem/colored_sweep.hpp"
 #include "kdem/force_reset.hpp"
 #include "kdem/contact_hooke_history.hpp"
 #include "kdem/neighbor_list.hpp"
@@ -33,49 +34,40 @@ void compute_pair_forces_colored_scalar(const Particles& p, const Box& box, cons
   auto owned_offset = list.owned_offset;
   auto pairs = list.owned_pairs;
   auto history = list.history;
-  auto cell_start = cells.cell_start;
   auto sorted = cells.sorted;
-  auto slabs = coloring.slabs;
-  const int per_slab = cells.grid.cells_per_slab();
 
   if (start == ForceStart::reset) reset_forces_to_gravity<Friction>(p, gravity);
-  for (int color = 0; color < coloring.colors(); ++color) {
-    Kokkos::parallel_for(
-        Friction ? "kdem::pair_forces_colored<friction>" : "kdem::pair_forces_colored<frictionless>",
-        Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>(coloring.offsets[color],
-                                                                          coloring.offsets[color + 1]),
-        KOKKOS_LAMBDA(int q) {
-          const int slab = slabs(q);
-          const int begin = cell_start(slab * per_slab), end = cell_start((slab + 1) * per_slab);
-          for (int s = begin; s < end; ++s) {
-            const int i = sorted(s);
-            const RowOwner o = slot.owner<Friction>(i);
-            Vec3 fi = {0.0, 0.0, 0.0};
-            Vec3 lever_i = {0.0, 0.0, 0.0};
-            const int e_end = owned_offset(i + 1);
-            for (int e = owned_offset(i); e < e_end; ++e) {  // the pairs i owns
-              const int j = pairs(e, 0);
-              Vec3 shear = Friction ? load3(history, e) : Vec3{0.0, 0.0, 0.0};
-              ContactForce cf;
-              if (!slot.evaluate<Friction>(o, j, pairs(e, 1), shear, cf)) {
-                // Contact open: the history is deleted (written only when there is something to
-                // delete, which saves rewriting zeros every step).
-                if (Friction && PairSlotEvaluator::nonzero(shear)) store3(history, e, {0.0, 0.0, 0.0});
-                continue;
-              }
-              if (Friction) store3(history, e, shear);
-              fi += cf.force;
-              store3(f, j, load3(f, j) - cf.force);  // the reaction, written by the owner alone
-              if (Friction) {
-                lever_i += cf.torque_lever;
-                store3(torque, j, load3(torque, j) - radius(j) * cf.torque_lever);
-              }
+  for_each_slab_by_color(
+      Friction ? "kdem::pair_forces_colored<friction>" : "kdem::pair_forces_colored<frictionless>", cells, coloring,
+      KOKKOS_LAMBDA(int begin, int end) {
+        for (int s = begin; s < end; ++s) {
+          const int i = sorted(s);
+          const RowOwner o = slot.owner<Friction>(i);
+          Vec3 fi = {0.0, 0.0, 0.0};
+          Vec3 lever_i = {0.0, 0.0, 0.0};
+          const int e_end = owned_offset(i + 1);
+          for (int e = owned_offset(i); e < e_end; ++e) {  // the pairs i owns
+            const int j = pairs(e, 0);
+            Vec3 shear = Friction ? load3(history, e) : Vec3{0.0, 0.0, 0.0};
+            ContactForce cf;
+            if (!slot.evaluate<Friction>(o, j, pairs(e, 1), shear, cf)) {
+              // Contact open: the history is deleted (written only when there is something to
+              // delete, which saves rewriting zeros every step).
+              if (Friction && PairSlotEvaluator::nonzero(shear)) store3(history, e, {0.0, 0.0, 0.0});
+              continue;
             }
-            store3(f, i, load3(f, i) + fi);
-            if (Friction) store3(torque, i, load3(torque, i) - o.r * lever_i);
+            if (Friction) store3(history, e, shear);
+            fi += cf.force;
+            store3(f, j, load3(f, j) - cf.force);  // the reaction, written by the owner alone
+            if (Friction) {
+              lever_i += cf.torque_lever;
+              store3(torque, j, load3(torque, j) - radius(j) * cf.torque_lever);
+            }
           }
-        });
-  }
+          store3(f, i, load3(f, i) + fi);
+          if (Friction) store3(torque, i, load3(torque, i) - o.r * lever_i);
+        }
+      });
 }
 
 // The colored sweep: contacts on SIMD lanes where the build has them (same bits), else pair by pair.
