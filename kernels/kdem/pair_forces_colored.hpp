@@ -19,8 +19,10 @@
 
 namespace kdem {
 
-// Overwrites f (and, with friction, torque) with the pair contact forces plus m g. Pair by pair: the
-// sweep of builds without SIMD lanes, and the reference the lanes sweep is tested against.
+// Overwrites f (and, with friction, torque) with the pair contact forces plus m g; with
+// ForceStart::already_reset the caller has written m g and zero torque, and the sweep only adds the
+// contacts. Pair by pair: the sweep of builds without SIMD lanes, and the reference the lanes sweep
+// is tested against.
 template <bool Friction>
 void compute_pair_forces_colored_scalar(const Particles& p, const Box& box, const NeighborList& list,
                                         const CellList& cells, const SlabColoring& coloring, const HookeParams& hp,
