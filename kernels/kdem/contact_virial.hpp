@@ -87,7 +87,7 @@ void add_wall_contact_virial(const Particles& p, const WallView& walls, int nwal
   auto hist = wall_history;
   auto wl = walls;
   auto cand = candidates.particles;
-  auto cmask = candidates.masks;
+  auto near_walls = candidates.masks;
   Kokkos::parallel_for(
       "kdem::wall_contact_virial", Kokkos::RangePolicy<ExecSpace>(0, candidates.count), KOKKOS_LAMBDA(int ci) {
         const int i = cand(ci);
@@ -95,7 +95,7 @@ void add_wall_contact_virial(const Particles& p, const WallView& walls, int nwal
         const double ri = radius(i);
         double w[5] = {0, 0, 0, 0, 0};
         for (int k = 0; k < nwalls; ++k) {
-          if (!(cmask(ci) & (1 << k))) continue;
+          if (!(near_walls(i) & (1 << k))) continue;
           const PlaneWall& wall = wl(k);
           Vec3 del;
           if (!wall.active || !wall_branch(wall, xi, del)) continue;

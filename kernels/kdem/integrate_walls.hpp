@@ -16,7 +16,7 @@ void add_wall_forces_and_final_integrate(const Particles& p, const WallView& wal
   static_assert(Rotation || !WallFriction, "wall friction turns the particles: rotation is integrated");
   const WallContactSum<WallFriction> wall_sum(p, walls, nwalls, wall_history, dt, update_history);
   const HalfKick<Rotation> kick(p, dt);
-  auto near_walls = candidates.particle_masks;
+  auto near_walls = candidates.masks;
   Kokkos::parallel_for(
       WallFriction ? "kdem::wall_forces<friction>+final_integrate" : "kdem::wall_forces<frictionless>+final_integrate",
       Kokkos::RangePolicy<ExecSpace>(0, p.n), KOKKOS_LAMBDA(int i) {

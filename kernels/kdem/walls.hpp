@@ -38,12 +38,12 @@ KOKKOS_INLINE_FUNCTION bool wall_branch(const PlaneWall& w, const Vec3& x, Vec3&
 using WallView = Kokkos::View<PlaneWall*, MemSpace>;
 
 // The particles that may touch an active wall before the next neighbour build: within radius + skin
-// of it (either side) now, since nothing moves more than half a skin between builds. `masks` holds a
-// bit per wall (at most 32 walls). Everyone else has no wall contact and zero wall history.
+// of it (either side) now, since nothing moves more than half a skin between builds. `masks` holds,
+// by particle index, a bit per wall within reach (at most 32 walls), 0 for everyone else: they have
+// no wall contact and zero wall history.
 struct WallCandidates {
-  IntView particles;
-  IntView masks;
-  IntView particle_masks;  // the same masks by particle index, 0 for the rest (for fused passes over all)
+  IntView particles;  // the candidates' indices, ascending
+  IntView masks;      // per particle, not per candidate: passes over all particles read it directly
   int count = 0;
 };
 
@@ -73,19 +73,14 @@ inline void find_wall_candidates(const Particles& p, const WallView& walls, int 
       "kdem::wall_candidates::count", Kokkos::RangePolicy<ExecSpace>(0, p.n),
       KOKKOS_LAMBDA(int i, int& c) { c += mask(i) != 0 ? 1 : 0; }, count);
   out.count = count;
-  out.particle_masks = mask;
+  out.masks = mask;
   out.particles = IntView("wall_candidates", count);
-  out.masks = IntView("wall_candidate_masks", count);
   auto cand = out.particles;
-  auto cmask = out.masks;
   Kokkos::parallel_scan(
       "kdem::wall_candidates::fill", Kokkos::RangePolicy<ExecSpace>(0, p.n),
       KOKKOS_LAMBDA(int i, int& running, bool final) {
         if (mask(i) != 0) {
-          if (final) {
-            cand(running) = i;
-            cmask(running) = mask(i);
-          }
+          if (final) cand(running) = i;
           running += 1;
         }
       });
@@ -156,10 +151,13 @@ void add_wall_forces(const Particles& p, const WallView& walls, int nwalls, cons
                      const HistoryView& wall_history, double dt, bool update_history) {
   const WallContactSum<Friction> sum(p, walls, nwalls, wall_history, dt, update_history);
   auto cand = candidates.particles;
-  auto cmask = candidates.masks;
+  auto near_walls = candidates.masks;
   Kokkos::parallel_for(
       Friction ? "kdem::wall_forces<friction>" : "kdem::wall_forces<frictionless>",
-      Kokkos::RangePolicy<ExecSpace>(0, candidates.count), KOKKOS_LAMBDA(int c) { sum(cand(c), cmask(c)); });
+      Kokkos::RangePolicy<ExecSpace>(0, candidates.count), KOKKOS_LAMBDA(int c) {
+        const int i = cand(c);
+        sum(i, near_walls(i));
+      });
 }
 
 }  // namespace kdem
