@@ -8,8 +8,9 @@ namespace kdem {
 
 constexpr double kSphereInertia = 0.4;
 
-// The second half kick of one particle, with the forces at the new positions. A functor so the
-// kernels that fuse other work into the second half step (integrate_walls.hpp) kick alike.
+// A half kick of one particle: v and omega by half a step of the current force and torque. A
+// functor so both half steps, and the second one fused with the walls (integrate_walls.hpp), kick
+// alike.
 template <bool Rotation>
 struct HalfKick {
   Vec3View v, f, omega, torque;
@@ -37,32 +38,24 @@ struct HalfKick {
 // own reset pass. The values are those of reset_forces_to_gravity, bit for bit.
 template <bool Rotation, bool ResetForces = false>
 double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref, const Vec3& gravity = {0.0, 0.0, 0.0}) {
+  const HalfKick<Rotation> kick(p, dt);  // kick, then drift: the bits of doing them axis by axis
   auto x = p.x;
   auto v = p.v;
   auto f = p.f;
-  auto omega = p.omega;
   auto torque = p.torque;
-  auto radius = p.radius;
   auto mass = p.mass;
-  const double dtf = 0.5 * dt;
-  const double dtfrotate = dtf / kSphereInertia;
   const Vec3 g = gravity;
   double max_disp_sq = 0.0;
   Kokkos::parallel_reduce(
       ResetForces ? "kdem::initial_integrate+reset_forces" : "kdem::initial_integrate",
       Kokkos::RangePolicy<ExecSpace>(0, p.n),
       KOKKOS_LAMBDA(int i, double& local_max) {
-        const double dtfm = dtf / mass(i);
+        kick(i);
         double d2 = 0.0;
         for (int a = 0; a < 3; ++a) {
-          v(i, a) += dtfm * f(i, a);
           x(i, a) += dt * v(i, a);
           const double d = x(i, a) - x_ref(i, a);
           d2 += d * d;
-        }
-        if (Rotation) {
-          const double dtirotate = dtfrotate / (radius(i) * radius(i) * mass(i));
-          for (int a = 0; a < 3; ++a) omega(i, a) += dtirotate * torque(i, a);
         }
         if (ResetForces) {
           store3(f, i, mass(i) * g);
