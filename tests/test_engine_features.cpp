@@ -101,6 +101,45 @@ TEST_CASE("inserting particles keeps existing history; new particles start witho
   sim.run(100);
 }
 
+TEST_CASE("particles inserted into an empty scene with a frictional wall get wall history rows", "[engine][walls]") {
+  const HookeParams c = test::spec_contact(0.5);
+  EngineSettings s = test::open_box(2.0, c, {0, -981, 0});
+  const std::vector<PlaneWall> floor = {test::plane_wall({0, 0, 0}, {0, 1, 0}, c)};
+  Simulation sim(s, to_device(make_host_particles(0)), floor);
+  sim.setup();
+  REQUIRE(sim.wall_friction());
+  // Ten spheres sliding along the floor, so their wall contacts build up shear history.
+  auto sliders = [](int first_id) {
+    HostParticles add = make_host_particles(10);
+    for (int k = 0; k < 10; ++k) {
+      add.id(k) = first_id + k;
+      add.radius(k) = 0.05;
+      add.mass(k) = sphere_mass(0.05, 2.5);
+      add.x(k, 0) = -0.9 + 0.15 * k, add.x(k, 1) = 0.0499, add.x(k, 2) = 0.0;
+      add.v(k, 0) = 10.0;
+    }
+    return add;
+  };
+  for (int round = 0; round < 2; ++round) {
+    INFO("round " << round);
+    sim.insert_particles(sliders(100 * round));
+    REQUIRE(sim.particles().n == 10);
+    REQUIRE(sim.wall_history().extent(0) == 10);
+    sim.run(20);  // within the first impact (a contact lasts about 40 steps)
+    auto h = host_copy(sim.wall_history());
+    double sliding_history = 0.0;
+    for (int i = 0; i < 10; ++i) sliding_history += std::fabs(h(i, 0, 0));
+    CHECK(sliding_history > 0.0);
+    CHECK(std::isfinite(sliding_history));
+    // Remove them all: the next round inserts into an empty scene again.
+    IntView keep("keep", 10);
+    Kokkos::deep_copy(keep, 0);
+    sim.remove_particles(keep);
+    REQUIRE(sim.particles().n == 0);
+    sim.run(10);
+  }
+}
+
 TEST_CASE("a frictionless scene allocates no history and does no rotational work", "[engine]") {
   Simulation sim = heap(0.0);
   CHECK_FALSE(sim.friction());

@@ -14,7 +14,9 @@ inline double max_radius(const Particles& p) {
   Kokkos::parallel_reduce(
       "kdem::max_radius", Kokkos::RangePolicy<ExecSpace>(0, p.n),
       KOKKOS_LAMBDA(int i, double& m) { m = radius(i) > m ? radius(i) : m; }, Kokkos::Max<double>(rmax));
-  return rmax;
+  // Over no particles the reduction gives Max's identity, the lowest double: an empty scene has
+  // radius 0 (its cells are then sized by the skin alone).
+  return p.n > 0 ? rmax : 0.0;
 }
 
 // How far the farthest particle is from the box origin along any periodic axis, in box lengths.
