@@ -66,6 +66,16 @@ TEST_CASE("malformed configs give messages naming the key, the value and the all
       {"hopper", "thickness = 0.3", "thickness = 0.0", {"[hopper].thickness", "0"}},
       {"hopper", "replicas = 2", "replicas = 0", {"[run].replicas", "0"}},
       {"hopper", "height = 1.2", "height = -1.2", {"[hopper].height", "-1.2"}},
+      // Infinity and values whose derived counts would overflow.
+      {"box", "dt = 1e-6", "dt = inf", {"[run].dt", "inf"}},
+      {"box", "mu = 0.5", "mu = nan", {"[contact].mu", "nan"}},
+      {"hopper", "static_time = 0.003", "static_time = inf", {"[protocol].static_time", "inf"}},
+      {"hopper", "static_time = 0.003", "static_time = 1e7", {"[protocol].static_time", "1e+07", "1e+06"}},
+      {"hopper", "tau_dimless = 0.5", "tau_dimless = 1e12", {"[protocol].startup_taus", "steps"}},
+      {"hopper", "[run]", "[run]\nhealth_every = 3000000000", {"[run].health_every", "3000000000"}},
+      {"hopper", "height = 1.2", "height = 1e5", {"hopper.height", "particles"}},
+      // A field grid the analysis cannot fold about the centreline.
+      {"hopper", "[fields]", "[fields]\ndtheta = 2.0", {"[fields].dtheta", "15 angular bins", "even"}},
       // Friction, polydispersity and densities out of range.
       {"box", "mu = 0.5", "mu = -0.1", {"[contact].mu", "-0.1", ">= 0"}},
       {"hopper", "wall_mu = 0.5", "wall_mu = -0.5", {"[hopper].wall_mu", "-0.5"}},

@@ -9,7 +9,9 @@
 namespace kdem {
 
 bool Range::contains(double v) const {
-  if (std::isnan(v)) return false;
+  // No setting means anything at infinity (TOML's inf): a step count, a particle count or a length
+  // derived from it would overflow, so inf is outside every range, half-open ones included.
+  if (!std::isfinite(v)) return false;
   if (lo_open ? !(v > lo) : !(v >= lo)) return false;
   if (hi_open ? !(v < hi) : !(v <= hi)) return false;
   return true;

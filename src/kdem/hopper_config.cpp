@@ -10,6 +10,18 @@
 
 namespace kdem {
 
+namespace {
+// Upper bounds that keep derived counts far inside their integer types: a phase of at most 1e6 s
+// and 1e15 steps (a long holds 9.2e18), a hopper of at most 1e9 particles (indices are int).
+constexpr double kMaxSeconds = 1e6;
+constexpr double kMaxSteps = 1e15;
+constexpr double kMaxParticles = 1e9;
+}  // namespace
+
+double mean_particle_volume(double diameter, double p) {
+  return M_PI / 6.0 * diameter * diameter * diameter * (1.0 + p * p);
+}
+
 std::string read_config_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ConfigError("config error: cannot open config file '" + path + "'");
@@ -39,7 +51,7 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
     c.dt = t.number("dt", Range::positive(), 1e-6);
     c.seed = static_cast<uint64_t>(t.integer("seed", Range::non_negative(), 1));
     c.replicas = t.integer("replicas", Range::closed(1, 10000), 1);
-    c.health_every = t.integer("health_every", Range::non_negative(), 100);
+    c.health_every = t.integer("health_every", Range::closed(0, 1e9), 100);
     c.max_overlap = t.number("max_overlap", {0.0, 1.0, true, false}, 0.1);
     t.finish();
   }
@@ -81,7 +93,7 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
   {
     TableReader t = root.table("neighbor");
     c.skin = t.number("skin", Range::positive(), 0.2 * c.diameter);
-    c.reorder_every = t.integer("reorder_every", Range::non_negative(), 20);
+    c.reorder_every = t.integer("reorder_every", Range::closed(0, 1e9), 20);
     c.pair_kernel = t.string("pair_kernel", {"auto", "full_list", "colored"}, std::string("auto"));
     t.finish();
   }
@@ -99,29 +111,64 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
     c.settle_ke = t.number("settle_ke", Range::positive(), 1e-4);
     c.settle_translational_only = t.string("settle_energy", {"total", "translational"}, "total") == "translational";
     c.settle_check_every = t.integer("settle_check_every", Range::closed(1, 1e9), 1000);
-    c.settle_min_time = t.number("settle_min_time", Range::non_negative(), 0.05);
-    c.settle_max_time = t.number("settle_max_time", {c.settle_min_time, 1e6, true, false}, 1.0);
-    c.static_time = t.number("static_time", Range::non_negative(), 0.1);
-    c.startup_taus = t.number("startup_taus", Range::non_negative(), 5.0);
+    c.settle_min_time = t.number("settle_min_time", Range::closed(0.0, kMaxSeconds), 0.05);
+    c.settle_max_time = t.number("settle_max_time", {c.settle_min_time, kMaxSeconds, true, false}, 1.0);
+    c.static_time = t.number("static_time", Range::closed(0.0, kMaxSeconds), 0.1);
+    c.startup_taus = t.number("startup_taus", Range::closed(0.0, 1e6), 5.0);
     c.surface_drop = t.number("surface_drop", {0.0, c.free_surface_radius - r0, true, true}, 0.5);
-    c.flow_max_time = t.number("flow_max_time", Range::positive(), 0.5);
+    c.flow_max_time = t.number("flow_max_time", {0.0, kMaxSeconds, true, false}, 0.5);
     c.m_s_dimless = t.number("m_s_dimless", Range::positive(), 32.0);
     c.tau_dimless = t.number("tau_dimless", Range::positive(), 2.0);
     c.shaping_source = t.string("shaping_source", {"config", "first_replica"}, std::string("config"));
     c.flow_sample_every = t.integer("flow_sample_every", Range::closed(1, 1e9), 500);
-    c.flow_bin = t.number("flow_bin", Range::positive(), 0.002);
+    c.flow_bin = t.number("flow_bin", {0.0, kMaxSeconds, true, false}, 0.002);
     const double samples_per_bin = c.flow_bin / (c.flow_sample_every * c.dt);
     if (std::fabs(samples_per_bin - std::round(samples_per_bin)) > 1e-6 || std::round(samples_per_bin) < 1)
       t.fail("flow_bin", "= " + std::to_string(c.flow_bin) + " s must be a whole number (>= 1) of mass samples of " +
                              std::to_string(c.flow_sample_every * c.dt) + " s (flow_sample_every x dt)");
     c.remove_every = t.integer("remove_every", Range::closed(1, 1e9), 100);
+    // Every phase's length in steps must fit the step counter.
+    const double time_unit = std::sqrt(c.diameter / c.gravity);
+    const std::pair<const char*, double> phase_seconds[] = {{"settle_max_time", c.settle_max_time},
+                                                            {"static_time", c.static_time},
+                                                            {"startup_taus", c.startup_taus * c.tau_dimless * time_unit},
+                                                            {"flow_max_time", c.flow_max_time}};
+    for (const auto& [key, seconds] : phase_seconds)
+      if (seconds / c.dt > kMaxSteps) {
+        std::ostringstream m;
+        m << "makes a phase of " << seconds << " s, " << seconds / c.dt << " steps of dt = " << c.dt
+          << " s; at most " << kMaxSteps << " steps";
+        t.fail(key, m.str());
+      }
     t.finish();
+    // A hopper full to the top of its walls must stay countable in int indices.
+    const double wedge_area = theta * r_top * r_top - r0 * r0 * std::sin(theta) * std::cos(theta);
+    const double full = c.solid_fraction * wedge_area * c.thickness / mean_particle_volume(c.diameter, c.polydispersity);
+    if (full > kMaxParticles) {
+      std::ostringstream m;
+      m << "config error: a hopper of hopper.height = " << c.height << " cm and hopper.thickness = " << c.thickness
+        << " cm holds about " << full << " particles of particles.diameter = " << c.diameter << " cm; at most "
+        << kMaxParticles;
+      throw ConfigError(m.str());
+    }
   }
   {
     TableReader t = root.table("fields");
     c.fields = t.boolean("enabled", true);
     c.field_dr = t.number("dr", {0.0, c.height, true, false}, 2.0 * c.diameter);
-    c.field_dtheta_deg = t.number("dtheta", {0.0, 2.0 * c.wall_angle_deg, true, false}, 1.0);
+    // The analysis folds the angular bins about the centreline, so they must tile the wedge in an
+    // even number; the default is the even tiling nearest to 1 degree.
+    const int half_bins_default = std::max(1, static_cast<int>(std::lround(c.wall_angle_deg)));
+    c.field_dtheta_deg = t.number("dtheta", {0.0, 2.0 * c.wall_angle_deg, true, false},
+                                  c.wall_angle_deg / half_bins_default);
+    const double bins = 2.0 * c.wall_angle_deg / c.field_dtheta_deg;
+    if (std::fabs(bins - 2.0 * std::round(bins / 2.0)) > 1e-9) {  // the tolerance of the grid and the fold
+      std::ostringstream m;
+      m << "= " << c.field_dtheta_deg << " deg gives " << bins << " angular bins across the " << 2.0 * c.wall_angle_deg
+        << " deg wedge; the fields are folded about the centreline, so it must be 2 x wall_angle / (an even "
+        << "number), e.g. " << c.wall_angle_deg / half_bins_default << " (" << 2 * half_bins_default << " bins)";
+      t.fail("dtheta", m.str());
+    }
     c.field_sample_every = t.integer("sample_every", Range::closed(1, 1e9), 1000);
     t.finish();
   }

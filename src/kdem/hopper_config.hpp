@@ -74,6 +74,9 @@ std::string config_scene_kind(const std::string& text, const std::string& source
 
 HopperConfig parse_hopper_config(const std::string& text, const std::string& source_name);
 
+// Mean volume of a sphere whose diameter is uniform in [1 - p, 1 + p] d: pi/6 d^3 (1 + p^2).
+double mean_particle_volume(double diameter, double polydispersity);
+
 // Reads a whole file; throws ConfigError naming the path when it cannot be opened.
 std::string read_config_file(const std::string& path);
 

@@ -8,10 +8,6 @@
 
 namespace kdem {
 
-double mean_particle_volume(double diameter, double p) {
-  return M_PI / 6.0 * diameter * diameter * diameter * (1.0 + p * p);
-}
-
 long hopper_fill_count(const HopperConfig& c, const HopperGeometry& g, double r_s) {
   const double volume = g.area_below_arc(r_s + c.fill_margin) * g.thickness;
   return static_cast<long>(std::ceil(c.solid_fraction * volume / mean_particle_volume(c.diameter, c.polydispersity)));

@@ -9,9 +9,6 @@
 
 namespace kdem {
 
-// Mean volume of a sphere whose diameter is uniform in [1 - p, 1 + p] d: pi/6 d^3 (1 + p^2).
-double mean_particle_volume(double diameter, double polydispersity);
-
 // Particles needed so the settled bed (at solid_fraction) fills the hopper up to r_s + fill_margin.
 long hopper_fill_count(const HopperConfig& c, const HopperGeometry& g, double r_s);
 

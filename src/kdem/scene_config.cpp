@@ -77,7 +77,7 @@ SceneConfig parse_scene_config(const std::string& text, const std::string& sourc
     c.thermo_every = t.integer("thermo_every", Range::positive(), 1000);
     c.snapshot_every = t.integer("snapshot_every", Range::non_negative(), 0);
     c.seed = static_cast<uint64_t>(t.integer("seed", Range::non_negative(), 1));
-    c.health_every = t.integer("health_every", Range::non_negative(), 100);
+    c.health_every = t.integer("health_every", Range::closed(0, 1e9), 100);
     c.max_overlap = t.number("max_overlap", {0.0, 1.0, true, false}, 0.1);
     t.finish();
   }
@@ -119,7 +119,7 @@ SceneConfig parse_scene_config(const std::string& text, const std::string& sourc
   {
     TableReader t = root.table("neighbor");
     c.skin = t.number("skin", Range::positive(), 0.2 * c.diameter);
-    c.reorder_every = t.integer("reorder_every", Range::non_negative(), 20);
+    c.reorder_every = t.integer("reorder_every", Range::closed(0, 1e9), 20);
     c.pair_kernel = t.string("pair_kernel", {"auto", "full_list", "colored"}, std::string("auto"));
     t.finish();
   }
