@@ -8,6 +8,7 @@
 #include "kdem/config_error.hpp"
 #include "kdem/flow_fit.hpp"
 #include "kdem/hopper_config.hpp"
+#include "kdem/hopper_fields.hpp"
 #include "kdem/hopper_fill.hpp"
 #include "kdem/hopper_geometry.hpp"
 #include "kdem/hopper_protocol.hpp"
@@ -189,6 +190,62 @@ TEST_CASE("steady rate and its batch-means error", "[hopper][fit]") {
   CHECK(m.se == Approx(std::sqrt(5.0 / 3.0 / 4.0)).epsilon(1e-14));
 }
 
+TEST_CASE("statistics over replicas: failed fits are left out, one replica keeps its own error", "[hopper][fit]") {
+  auto replica = [](double rate, double rate_se, bool converged, double m_s, double tau) {
+    ReplicaFlow r;
+    r.steady.rate = rate, r.steady.se = rate_se;
+    r.fit.converged = converged, r.fit.m_s = m_s, r.fit.tau = tau, r.fit.m_s_se = 0.1 * m_s, r.fit.tau_se = 0.2 * tau;
+    return r;
+  };
+  // Three replicas; the second fit failed (as a start-up with too few bins leaves m_s = tau = 0).
+  const FlowOverReplicas a = flow_over_replicas({replica(4.0, 0.3, true, 5.0, 1.0), replica(5.0, 0.3, false, 0.0, 0.0),
+                                                 replica(6.0, 0.3, true, 7.0, 3.0)});
+  CHECK(a.steady_rate.n == 3);
+  CHECK(a.steady_rate.mean == Approx(5.0).epsilon(1e-15));
+  CHECK(a.steady_rate.se == Approx(std::sqrt(1.0 / 3.0)).epsilon(1e-14));  // sample sd 1 over sqrt(3)
+  CHECK(a.m_s.n == 2);
+  CHECK(a.m_s.mean == 6.0);
+  CHECK(a.m_s.se == Approx(1.0).epsilon(1e-14));  // sample sd sqrt(2) over sqrt(2)
+  CHECK(a.tau.mean == 2.0);
+  // One converged fit among two replicas: the fit's own covariance error, not zero.
+  const FlowOverReplicas b = flow_over_replicas({replica(4.0, 0.3, true, 5.0, 1.0), replica(5.0, 0.3, false, 0.0, 0.0)});
+  CHECK(b.m_s.n == 1);
+  CHECK(b.m_s.mean == 5.0);
+  CHECK(b.m_s.se == 0.5);
+  CHECK(b.tau.se == 0.2);
+  CHECK(b.steady_rate.se == Approx(std::sqrt(0.5 / 2.0)).epsilon(1e-14));
+  // A single replica: its batch-means error; no converged fit: no estimate at all.
+  const FlowOverReplicas c = flow_over_replicas({replica(4.0, 0.3, false, 0.0, 0.0)});
+  CHECK(c.steady_rate.mean == 4.0);
+  CHECK(c.steady_rate.se == 0.3);
+  CHECK(c.m_s.n == 0);
+  CHECK(std::isnan(c.m_s.mean));
+  CHECK(std::isnan(c.tau.se));
+}
+
+TEST_CASE("the default angular bins tile any wedge evenly, so the fields always fold", "[hopper][fields]") {
+  const std::string base = read_config_file(std::string(KDEM_TEST_DATA) + "/../cli/hopper_tiny.toml");
+  for (const double angle : {15.0, 12.5, 7.3, 40.0}) {
+    std::string text = base;
+    const std::string from = "wall_angle = 15.0", r_d = "free_surface_radius = 2.0";
+    text.replace(text.find(from), from.size(), "wall_angle = " + std::to_string(angle));
+    // r_d halfway up this wedge's walls (height 1.2 cm, orifice 0.8 cm).
+    const double theta = angle * M_PI / 180.0, r0 = 0.4 / std::sin(theta);
+    text.replace(text.find(r_d), r_d.size(), "free_surface_radius = " + std::to_string(r0 + 0.6 / std::cos(theta)));
+    INFO("wall_angle = " << angle);
+    const HopperConfig c = parse_hopper_config(text, "t.toml");
+    const HopperGeometry g = geometry_of(c);
+    const PolarGrid grid = PolarGrid::for_hopper(g, c.field_dr, c.field_dtheta_deg * M_PI / 180.0);
+    CHECK(grid.spec.ntheta % 2 == 0);
+    CHECK(c.field_dtheta_deg == angle / std::round(angle));  // the even tiling nearest to 1 degree
+    FieldSums sums;
+    sums.sums.assign(grid.volume.size() * kFieldQuantities, 1.0);
+    PolarGrid folded;
+    CHECK_NOTHROW(fold_about_centreline(sums, grid, folded));
+    CHECK(folded.spec.ntheta == grid.spec.ntheta / 2);
+  }
+}
+
 TEST_CASE("hopper replica: closed gate holds, bookkeeping is exact, flow starts when it opens", "[hopper][slow]") {
   const HopperConfig c = tiny_config();
   const HopperGeometry g = geometry_of(c);
@@ -280,6 +337,24 @@ TEST_CASE("the settle criterion can leave spin out: a particle spinning in place
   REQUIRE(at != std::string::npos);
   text.insert(at + std::string("[protocol]").size(), "\nsettle_energy = \"translational\"");
   CHECK(parse_hopper_config(text, "t.toml").settle_translational_only);
+}
+
+TEST_CASE("removals far apart: particles wait below the removal plane, inside the box", "[hopper][slow]") {
+  // Between removals 10,000 steps (0.03 s) apart, discharged particles fall centimetres below the
+  // removal plane; the box must reach down that far, or a health check takes them for an escape
+  // and the replica fails (as it did with a box 2 d_p below the plane).
+  std::string text = read_config_file(std::string(KDEM_TEST_DATA) + "/../cli/hopper_tiny.toml");
+  text.replace(text.find("remove_every = 50"), 17, "remove_every = 10000");
+  const HopperConfig c = parse_hopper_config(text, "t.toml");
+  const HopperGeometry g = geometry_of(c);
+  const Scales sc = dimensionless_scales(c);
+  const PolarGrid grid = PolarGrid::for_hopper(g, c.field_dr, c.field_dtheta_deg * M_PI / 180.0);
+  const ReplicaResult r = run_replica(c, g, grid, 0, c.m_s_dimless * sc.mass_flow, c.tau_dimless * sc.time, {});
+  REQUIRE(r.complete);
+  const MassBook& b = r.mass;
+  CHECK(b.n_removed_below > 0);
+  CHECK(b.n_inserted == b.n_above_exit + b.n_below_exit + b.n_removed_below + b.n_removed_shaping);
+  CHECK(r.discharged.back() == Approx(b.below_exit + b.removed_below).epsilon(1e-12));
 }
 
 TEST_CASE("hopper config errors name the key, the value and the range", "[hopper][config]") {

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace kdem {
@@ -108,6 +109,27 @@ SteadyRate steady_rate(const std::vector<double>& t, const std::vector<double>& 
   s.batches = batches;
   s.se = mean_and_se(rates).se;
   return s;
+}
+
+FlowOverReplicas flow_over_replicas(const std::vector<ReplicaFlow>& replicas) {
+  std::vector<double> rates, m_s, tau;
+  const ReplicaFlow* only_rate = nullptr;
+  const ReplicaFlow* only_fit = nullptr;
+  for (const ReplicaFlow& r : replicas) {
+    rates.push_back(r.steady.rate);
+    only_rate = &r;
+    if (!r.fit.converged) continue;
+    m_s.push_back(r.fit.m_s);
+    tau.push_back(r.fit.tau);
+    only_fit = &r;
+  }
+  FlowOverReplicas out{mean_and_se(rates), mean_and_se(m_s), mean_and_se(tau)};
+  if (out.steady_rate.n == 1) out.steady_rate.se = only_rate->steady.se;
+  if (out.m_s.n == 1) out.m_s.se = only_fit->fit.m_s_se, out.tau.se = only_fit->fit.tau_se;
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  for (MeanSe* s : {&out.steady_rate, &out.m_s, &out.tau})
+    if (s->n == 0) s->mean = s->se = none;  // no estimate, not a zero one
+  return out;
 }
 
 MeanSe mean_and_se(const std::vector<double>& values) {

@@ -46,4 +46,18 @@ struct MeanSe {
 };
 MeanSe mean_and_se(const std::vector<double>& values);
 
+// What a complete replica gives the statistics over replicas.
+struct ReplicaFlow {
+  SteadyRate steady;
+  StartupFit fit;
+};
+struct FlowOverReplicas {
+  MeanSe steady_rate, m_s, tau;
+};
+// Mean +- standard error over replicas of the steady rate (every replica) and of the start-up fit's
+// m_s and tau (only fits that converged: a failed fit's numbers are not estimates). Where a mean
+// rests on a single replica, that replica's own error (batch means, fit covariance) stands in; one
+// on none is NaN.
+FlowOverReplicas flow_over_replicas(const std::vector<ReplicaFlow>& replicas);
+
 }  // namespace kdem

@@ -213,18 +213,22 @@ AnalyzeResult analyze_run(const std::string& h5_path, const AnalyzeOptions& opti
   h5.write(A + "/r", rc, rc.size());
   h5.write(A + "/theta_r", tc, tc.size());
 
-  std::vector<double> rates, fit_ms, fit_tau;
+  // The run's statistics over replicas (as in summary.json), in dimensionless units.
+  std::vector<ReplicaFlow> flows;
   for (const std::string& g : replicas) {
-    rates.push_back(h5.attribute_double(g + "/mass_flow", "steady_rate_dimless"));
-    fit_ms.push_back(h5.attribute_double(g + "/mass_flow", "fit_m_s_dimless"));
-    fit_tau.push_back(h5.attribute_double(g + "/mass_flow", "fit_tau_dimless"));
+    const std::string mf = g + "/mass_flow";
+    ReplicaFlow r;
+    r.steady.rate = h5.attribute_double(mf, "steady_rate_dimless");
+    r.steady.se = h5.attribute_double(mf, "steady_rate_se_dimless");
+    r.fit.converged = h5.attribute_long(mf, "fit_converged") == 1;
+    r.fit.m_s = h5.attribute_double(mf, "fit_m_s_dimless");
+    r.fit.m_s_se = h5.attribute_double(mf, "fit_m_s_se_gps") / sc.mass_flow;
+    r.fit.tau = h5.attribute_double(mf, "fit_tau_dimless");
+    r.fit.tau_se = h5.attribute_double(mf, "fit_tau_se_s") / sc.time;
+    flows.push_back(r);
   }
-  MeanSe m = mean_and_se(rates), ms = mean_and_se(fit_ms), ta = mean_and_se(fit_tau);
-  if (m.n == 1) {
-    m.se = h5.attribute_double(replicas[0] + "/mass_flow", "steady_rate_se_dimless");
-    ms.se = h5.attribute_double(replicas[0] + "/mass_flow", "fit_m_s_se_gps") / sc.mass_flow;
-    ta.se = h5.attribute_double(replicas[0] + "/mass_flow", "fit_tau_se_s") / sc.time;
-  }
+  const FlowOverReplicas stats = flow_over_replicas(flows);
+  const MeanSe &m = stats.steady_rate, &ms = stats.m_s, &ta = stats.tau;
 
   std::map<std::string, TheoryParams> theory;
   for (auto& [window, W] : windows) {

@@ -121,7 +121,8 @@ class ReplicaRunner {
     Rng rng(r_.seed);
     double top = 0.0;
     HostParticles h = fill_hopper(c_, g_, count, rng, top);
-    box_ = g_.box(std::max(top, g_.y_exit + g_.height) + 2.0 * c_.diameter, 2.0 * c_.diameter);
+    const double y_top = std::max(top, g_.y_exit + g_.height) + 2.0 * c_.diameter;
+    box_ = g_.box(y_top, 2.0 * c_.diameter, below_removal_margin(y_top));
     make_engine(h);
     sim_->setup();
     r_.mass.n_inserted = h.n;
@@ -366,6 +367,16 @@ class ReplicaRunner {
     out = fields_->sums();
     out.duration = (sim_->step_count() - fields_start_step_) * c_.dt;
     fields_.reset();
+  }
+
+  // How far the box reaches below the removal plane. Particles fall past the plane between two
+  // removals (every remove_every steps), and one that left the box first would be taken for an
+  // escape. Twice the free-fall speed from the top of the box bounds a falling particle's speed;
+  // at least 2 diameters.
+  double below_removal_margin(double y_top) const {
+    const double interval = c_.remove_every * c_.dt;
+    const double speed = 2.0 * std::sqrt(2.0 * c_.gravity * (y_top - g_.removal_y()));
+    return std::max(2.0 * c_.diameter, speed * interval + 0.5 * c_.gravity * interval * interval);
   }
 
   // --- stepping ----------------------------------------------------------------------------------

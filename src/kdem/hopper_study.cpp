@@ -466,22 +466,20 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
   if (o.progress) std::fprintf(stderr, "\n");
 
   // Statistics over complete replicas.
-  std::vector<double> rates, fit_ms, fit_tau, n_collect;
+  std::vector<ReplicaFlow> flows;
+  std::vector<double> n_collect;
   double particle_steps = 0.0;
   for (const ReplicaResult& r : done) {
     particle_steps += r.particle_steps;
     if (!r.complete) continue;
-    rates.push_back(r.steady.rate);
-    if (r.fit.converged) fit_ms.push_back(r.fit.m_s), fit_tau.push_back(r.fit.tau);
+    flows.push_back({r.steady, r.fit});
     n_collect.push_back(static_cast<double>(r.n_collect));
   }
-  MeanSe m = mean_and_se(rates), ms = mean_and_se(fit_ms), ta = mean_and_se(fit_tau), nc = mean_and_se(n_collect);
-  std::string se_method = "standard error over replicas";
-  if (m.n == 1) {  // one replica: its own batch-means error
-    for (const ReplicaResult& r : done)
-      if (r.complete) m.se = r.steady.se, ms.se = r.fit.m_s_se, ta.se = r.fit.tau_se;
-    se_method = "batch means within the single replica";
-  }
+  const FlowOverReplicas stats = flow_over_replicas(flows);
+  const MeanSe &m = stats.steady_rate, &ms = stats.m_s, &ta = stats.tau;
+  const MeanSe nc = mean_and_se(n_collect);
+  const std::string se_method =
+      m.n == 1 ? "batch means within the single replica" : "standard error over replicas";
   result.complete = result.replicas_done == c.replicas;
   result.wall_seconds = wall.seconds() + resumed_wall;
   result.particle_steps_per_second = particle_steps / std::max(result.wall_seconds, 1e-9);
@@ -509,6 +507,7 @@ StudyResult run_hopper_study(const HopperConfig& c, const StudyOptions& o) {
   j << "  \"tau_fit_dimless_se\": " << json_number(ta.se / sc.time) << ",\n";
   j << "  \"m_s_fit_gps\": " << json_number(ms.mean) << ",\n";
   j << "  \"tau_fit_s\": " << json_number(ta.mean) << ",\n";
+  j << "  \"fit_replicas\": " << ms.n << ",\n";
   j << "  \"mass_flow_scale_gps\": " << json_number(sc.mass_flow) << ",\n";
   j << "  \"time_scale_s\": " << json_number(sc.time) << ",\n";
   j << "  \"wall_seconds\": " << json_number(result.wall_seconds) << ",\n";
