@@ -11,9 +11,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(KDEM_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(KDEM_BUILD_PERF "Build the benchmarks in perf/" ON)
-option(KDEM_NATIVE "Compile for this machine's CPU (-march=native: FMA and wider vectors)" OFF)
+option(KDEM_NATIVE "Compile for this machine's CPU (-march=native: wider vectors; scripts/build turns it on)" OFF)
 if(KDEM_NATIVE)
-  add_compile_options(-march=native)
+  # No fused multiply-adds: they would change the round-off, and they bought nothing measurable
+  # (docs/performance.md). So a native build gives the portable build's bits, only faster.
+  add_compile_options(-march=native -ffp-contract=off)
 endif()
 option(KDEM_SANITIZE "Build kdem, its tests and benchmarks with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(KDEM_SANITIZE)
