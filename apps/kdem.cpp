@@ -117,6 +117,11 @@ int main(int argc, char** argv) {
     const kdem::RunResult r = kdem::run_scene(config, options);
     std::printf("kdem run: %ld steps, %d particles, %.2f s, %.3g particle-steps/s; output in %s\n", r.steps,
                 r.particles, r.wall_seconds, r.particle_steps_per_second, out_dir.c_str());
+    if (r.interrupted) {
+      std::fprintf(stderr, "kdem run: interrupted after step %ld of %ld; %s/run.json is marked incomplete\n", r.steps,
+                   config.steps, out_dir.c_str());
+      return 130;
+    }
     return 0;
   } catch (const kdem::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());

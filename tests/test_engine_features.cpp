@@ -1,10 +1,18 @@
 // Engine features beyond the contact law: insertion and deletion keep every other particle's state
 // and history, a frictionless scene carries no history, and walls switch on and off.
 #include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
+#include <unistd.h>
 
 #include "helpers.hpp"
+#include "kdem/hopper_config.hpp"
+#include "kdem/interrupt.hpp"
+#include "kdem/runner.hpp"
+#include "test_data_dir.hpp"
 
 using namespace kdem;
 using test::Sphere;
@@ -228,4 +236,42 @@ TEST_CASE("the fused passes of a step give the bits of the kernels run one by on
   }
   CHECK(max_speed > 1.0);  // the pile is still moving: the comparison sees dynamics
   CHECK(differing == 0);
+}
+
+TEST_CASE("a box run stopped by Ctrl-C writes its files as of that step, marked incomplete", "[engine][cli]") {
+  namespace fs = std::filesystem;
+  const SceneConfig c = parse_scene_config(read_config_file(std::string(KDEM_TEST_DATA) + "/../cli/determinism.toml"),
+                                           "determinism.toml");
+  REQUIRE(c.steps > 1);
+  RunOptions o;
+  o.out_dir = (fs::temp_directory_path() / ("kdem-interrupt-" + std::to_string(getpid()))).string();
+  o.progress = false;
+  fs::remove_all(o.out_dir);
+  request_interrupt();  // as if Ctrl-C arrived during the first step
+  const RunResult r = run_scene(c, o);
+  clear_interrupt();
+  CHECK(r.interrupted);
+  CHECK(r.steps == 1);
+  auto text = [&](const char* name) {
+    std::ifstream in(fs::path(o.out_dir) / name);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  const std::string run = text("run.json");
+  CHECK_THAT(run, Catch::Contains("\"complete\": false") && Catch::Contains("\"interrupted\": true") &&
+                      Catch::Contains("\"steps\": 1,") && Catch::Contains("\"steps_planned\": " + std::to_string(c.steps)));
+  // thermo.csv: the header, step 0 and the step it stopped at.
+  const std::string thermo = text("thermo.csv");
+  CHECK(std::count(thermo.begin(), thermo.end(), '\n') == 3);
+  CHECK_THAT(thermo, Catch::Contains("\n1,"));
+  CHECK(fs::file_size(fs::path(o.out_dir) / "particles_final.csv") > 0);
+  // Uninterrupted, the same run says it is complete.
+  SceneConfig shorter = c;
+  shorter.steps = 3;
+  const RunResult full = run_scene(shorter, o);
+  CHECK_FALSE(full.interrupted);
+  CHECK(full.steps == 3);
+  CHECK_THAT(text("run.json"), Catch::Contains("\"complete\": true"));
+  fs::remove_all(o.out_dir);
 }

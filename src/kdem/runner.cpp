@@ -1,6 +1,7 @@
 #include "kdem/runner.hpp"
 
 #include "kdem/id_order_sum.hpp"
+#include "kdem/interrupt.hpp"
 
 #include <Kokkos_Core.hpp>
 #include <Kokkos_Timer.hpp>
@@ -115,8 +116,11 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
     log_thermo(h);
     if (c.snapshot_every > 0) snapshot(h, "particles_000000000.csv");
   }
+  InterruptGuard guard;
   Kokkos::Timer timer;
   double last_report = 0.0;
+  long done = 0;
+  bool interrupted = false;
   for (long k = 1; k <= c.steps; ++k) {
     while (next_toggle < toggles.size() && toggles[next_toggle].time <= sim.time()) {
       const int w = toggles[next_toggle].wall;
@@ -124,7 +128,9 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
       ++next_toggle;
     }
     sim.step();
-    const bool do_thermo = k % c.thermo_every == 0 || k == c.steps;
+    done = k;
+    interrupted = interrupt_requested() && k < c.steps;  // a signal at the last step ends nothing early
+    const bool do_thermo = k % c.thermo_every == 0 || k == c.steps || interrupted;
     const bool do_snap = c.snapshot_every > 0 && k % c.snapshot_every == 0;
     if (do_thermo || do_snap) {
       sim.check_health();  // nothing from a blown-up step is written
@@ -135,6 +141,10 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
         std::snprintf(name, sizeof name, "particles_%09ld.csv", k);
         snapshot(h, name);
       }
+    }
+    if (interrupted) {
+      if (o.progress) std::fprintf(stderr, "\n");
+      break;
     }
     const double elapsed = timer.seconds();
     if (o.progress && (elapsed - last_report > 2.0 || k == c.steps)) {
@@ -147,13 +157,16 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
   }
   RunResult r;
   r.wall_seconds = timer.seconds();
-  r.steps = c.steps;
+  r.steps = done;
+  r.interrupted = interrupted;
   r.particles = sim.particles().n;
-  r.particle_steps_per_second = r.wall_seconds > 0 ? double(c.steps) * r.particles / r.wall_seconds : 0.0;
+  r.particle_steps_per_second = r.wall_seconds > 0 ? double(done) * r.particles / r.wall_seconds : 0.0;
   sim.check_health();
   snapshot(to_host(sim.particles()), "particles_final.csv");
   std::ofstream j(fs::path(o.out_dir) / "run.json");
-  j << "{\"steps\": " << r.steps << ", \"particles\": " << r.particles << ", \"wall_seconds\": " << r.wall_seconds
+  j << "{\"complete\": " << (interrupted ? "false" : "true") << ", \"interrupted\": " << (interrupted ? "true" : "false")
+    << ", \"steps\": " << r.steps << ", \"steps_planned\": " << c.steps << ", \"particles\": " << r.particles
+    << ", \"wall_seconds\": " << r.wall_seconds
     << ", \"particle_steps_per_second\": " << r.particle_steps_per_second
     << ", \"neighbor_builds\": " << sim.neighbor_list().builds << ", \"provenance\": " << provenance_json() << "}\n";
   return r;

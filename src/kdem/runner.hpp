@@ -14,14 +14,17 @@ struct RunOptions {
 };
 
 struct RunResult {
-  long steps = 0;
+  long steps = 0;  // steps run (fewer than the config's when interrupted)
+  bool interrupted = false;
   int particles = 0;
   double wall_seconds = 0.0;
   double particle_steps_per_second = 0.0;
 };
 
 // Output: config.resolved.toml, thermo.csv, particles_<step>.csv snapshots (wrapped positions,
-// sorted by id, %.17g), particles_final.csv and run.json with provenance and throughput.
+// sorted by id, %.17g), particles_final.csv and run.json with provenance and throughput. Ctrl-C or
+// SIGTERM ends the run after the current step with the same files, as of that step, and run.json
+// saying "complete": false, "interrupted": true.
 RunResult run_scene(const SceneConfig& config, const RunOptions& options);
 
 // Writes a particle table (sorted by id, periodic coordinates wrapped) at full precision.
