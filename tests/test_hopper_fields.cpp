@@ -152,7 +152,7 @@ TEST_CASE("contact virial: total matches a brute-force sum, binned stress x volu
     s.push_back({p, {rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-5, 5)}, {0, 0, 0}, rng.uniform(0.045, 0.055)});
   }
   EngineSettings settings;
-  settings.box = geo.box(geo.y_exit + 2.0, 0.2);
+  settings.box = geo.box(geo.y_exit + 2.0, 0.2, 0.2);
   settings.contact = c;
   settings.skin = 0.02;
   const auto walls = geo.make_walls(c);

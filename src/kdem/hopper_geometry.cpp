@@ -49,11 +49,11 @@ bool HopperGeometry::inside(double x, double y, double clearance) const {
   return dot(p, left_normal()) > clearance && dot(p, right_normal()) > clearance && y > y_exit + clearance;
 }
 
-Box HopperGeometry::box(double y_top, double margin, double bottom_margin) const {
+Box HopperGeometry::box(double y_top, double side_margin, double bottom_margin) const {
   Box b{};
-  b.lo[0] = -0.5 * top_width - margin;
-  b.hi[0] = 0.5 * top_width + margin;
-  b.lo[1] = removal_y() - (bottom_margin >= 0.0 ? bottom_margin : margin);
+  b.lo[0] = -0.5 * top_width - side_margin;
+  b.hi[0] = 0.5 * top_width + side_margin;
+  b.lo[1] = removal_y() - bottom_margin;
   b.hi[1] = y_top;
   b.lo[2] = 0.0;
   b.hi[2] = thickness;

@@ -47,9 +47,9 @@ struct HopperGeometry {
   // above the exit plane by `clearance` (the extension of the wedge above the walls' top included).
   bool inside(double x, double y, double clearance) const;
 
-  // The simulation box: x covers the top width with `margin` on each side, y from `bottom_margin`
-  // below the removal plane (the default: `margin`) to y_top, z periodic over [0, b].
-  Box box(double y_top, double margin, double bottom_margin = -1.0) const;
+  // The simulation box: x covers the top width with `side_margin` on each side, y from
+  // `bottom_margin` below the removal plane to y_top, z periodic over [0, b].
+  Box box(double y_top, double side_margin, double bottom_margin) const;
   // Particles below this plane are removed (discharged out of the domain).
   double removal_y() const { return y_exit - below_exit; }
 };

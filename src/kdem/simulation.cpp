@@ -275,18 +275,12 @@ void Simulation::insert_particles(const HostParticles& added) {
   Kokkos::parallel_for(
       "kdem::insert_order", Kokkos::RangePolicy<ExecSpace>(0, n1),
       KOKKOS_LAMBDA(int i) { order(i) = i < n0 ? i : -1; });
-  if (wall_friction_ && n0 == 0) {
-    wall_history_ = HistoryView("wall_history", n1, walls_host_.size());  // zeroed
-  } else if (wall_friction_) {
-    IntView wall_order("insert_wall_order", n1);  // new rows copy row 0 and are then cleared
-    Kokkos::parallel_for(
-        "kdem::insert_wall_order", Kokkos::RangePolicy<ExecSpace>(0, n1),
-        KOKKOS_LAMBDA(int i) { wall_order(i) = i < n0 ? i : 0; });
-    wall_history_ = gather_rows(wall_history_, wall_order);
+  if (wall_friction_) {
+    HistoryView grown("wall_history", n1, walls_host_.size());  // new rows start without history
+    if (n0 > 0) Kokkos::deep_copy(Kokkos::subview(grown, Kokkos::make_pair(0, n0), Kokkos::ALL, Kokkos::ALL), wall_history_);
+    wall_history_ = grown;
   }
   if (list_.partner_ids.extent(0) > 0) gather_history_rows(list_, order);
-  if (wall_friction_ && n0 > 0)
-    Kokkos::deep_copy(Kokkos::subview(wall_history_, Kokkos::make_pair(n0, n1), Kokkos::ALL, Kokkos::ALL), 0.0);
   p_ = to_device(merged);
   list_.neighbors = Int2View();
   list_.x_at_build = Vec3View();
