@@ -16,6 +16,7 @@
 #include "kdem/hopper_fields.hpp"
 #include "kdem/hopper_geometry.hpp"
 #include "kdem/hopper_protocol.hpp"
+#include "kdem/hopper_study.hpp"
 #include "kdem/hopper_theory.hpp"
 
 #ifndef KDEM_SCRIPTS_DIR
@@ -213,22 +214,17 @@ AnalyzeResult analyze_run(const std::string& h5_path, const AnalyzeOptions& opti
   h5.write(A + "/r", rc, rc.size());
   h5.write(A + "/theta_r", tc, tc.size());
 
-  // The run's statistics over replicas (as in summary.json), in dimensionless units.
+  // The run's statistics over replicas, as summary.json has them, in dimensionless units.
   std::vector<ReplicaFlow> flows;
-  for (const std::string& g : replicas) {
-    const std::string mf = g + "/mass_flow";
-    ReplicaFlow r;
-    r.steady.rate = h5.attribute_double(mf, "steady_rate_dimless");
-    r.steady.se = h5.attribute_double(mf, "steady_rate_se_dimless");
-    r.fit.converged = h5.attribute_long(mf, "fit_converged") == 1;
-    r.fit.m_s = h5.attribute_double(mf, "fit_m_s_dimless");
-    r.fit.m_s_se = h5.attribute_double(mf, "fit_m_s_se_gps") / sc.mass_flow;
-    r.fit.tau = h5.attribute_double(mf, "fit_tau_dimless");
-    r.fit.tau_se = h5.attribute_double(mf, "fit_tau_se_s") / sc.time;
-    flows.push_back(r);
-  }
+  for (const std::string& g : replicas) flows.push_back(read_replica_flow(h5, g));
   const FlowOverReplicas stats = flow_over_replicas(flows);
-  const MeanSe &m = stats.steady_rate, &ms = stats.m_s, &ta = stats.tau;
+  auto in_units = [](MeanSe s, double unit) {
+    s.mean /= unit;
+    s.se /= unit;
+    return s;
+  };
+  const MeanSe m = in_units(stats.steady_rate, sc.mass_flow), ms = in_units(stats.m_s, sc.mass_flow),
+               ta = in_units(stats.tau, sc.time);
 
   std::map<std::string, TheoryParams> theory;
   for (auto& [window, W] : windows) {

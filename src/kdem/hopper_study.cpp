@@ -25,6 +25,19 @@ namespace kdem {
 
 namespace fs = std::filesystem;
 
+ReplicaFlow read_replica_flow(const H5Output& h5, const std::string& group) {
+  const std::string mf = group + "/mass_flow";
+  ReplicaFlow f;
+  f.steady.rate = h5.attribute_double(mf, "steady_rate_gps");
+  f.steady.se = h5.attribute_double(mf, "steady_rate_se_gps");
+  f.fit.m_s = h5.attribute_double(mf, "fit_m_s_gps");
+  f.fit.m_s_se = h5.attribute_double(mf, "fit_m_s_se_gps");
+  f.fit.tau = h5.attribute_double(mf, "fit_tau_s");
+  f.fit.tau_se = h5.attribute_double(mf, "fit_tau_se_s");
+  f.fit.converged = h5.attribute_long(mf, "fit_converged") == 1;
+  return f;
+}
+
 namespace {
 
 std::string json_number(double v) {
@@ -230,7 +243,7 @@ void write_replica(H5Output& h5, const ReplicaResult& r, const Scales& sc, int b
 
 // What the final statistics need from a replica that a resumed run finds complete in the file.
 ReplicaResult read_replica_summary(const H5Output& h5, int k) {
-  const std::string g = replica_group(k), mf = g + "/mass_flow";
+  const std::string g = replica_group(k);
   ReplicaResult r;
   r.replica = k;
   r.complete = h5.attribute_long(g, "complete") == 1;
@@ -243,13 +256,9 @@ ReplicaResult read_replica_summary(const H5Output& h5, int k) {
   r.m_s_used = h5.attribute_double(g, "m_s_used_gps");
   r.tau_used = h5.attribute_double(g, "tau_used_s");
   r.mass.n_inserted = h5.attribute_long(g + "/mass_book", "n_inserted");
-  r.steady.rate = h5.attribute_double(mf, "steady_rate_gps");
-  r.steady.se = h5.attribute_double(mf, "steady_rate_se_gps");
-  r.fit.m_s = h5.attribute_double(mf, "fit_m_s_gps");
-  r.fit.m_s_se = h5.attribute_double(mf, "fit_m_s_se_gps");
-  r.fit.tau = h5.attribute_double(mf, "fit_tau_s");
-  r.fit.tau_se = h5.attribute_double(mf, "fit_tau_se_s");
-  r.fit.converged = h5.attribute_long(mf, "fit_converged") == 1;
+  const ReplicaFlow flow = read_replica_flow(h5, g);
+  r.steady = flow.steady;
+  r.fit = flow.fit;
   r.warnings = h5.read_strings(g + "/warnings");
   return r;
 }

@@ -3,9 +3,16 @@
 // output folder (hopper.h5 with an XDMF sidecar hopper.xmf, summary.json, config.resolved.toml).
 #include <string>
 
+#include "kdem/flow_fit.hpp"
 #include "kdem/hopper_config.hpp"
 
 namespace kdem {
+
+class H5Output;
+
+// A replica's steady rate and start-up fit as the run wrote them into hopper.h5 (`group`:
+// /replicas/replica_NNN), in CGS: what kdem analyze and a resumed run take the statistics from.
+ReplicaFlow read_replica_flow(const H5Output& h5, const std::string& group);
 
 struct StudyOptions {
   std::string out_dir = "kdem-out";
