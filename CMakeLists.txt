@@ -91,6 +91,7 @@ add_library(kdem_core
   src/kdem/scene.cpp
   src/kdem/simulation.cpp
   src/kdem/engine_checkpoint.cpp
+  src/kdem/run_checkpoint.cpp
   src/kdem/runner.cpp
   src/kdem/hopper_geometry.cpp
   src/kdem/hopper_fill.cpp

@@ -30,7 +30,9 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads, "Threads for the OpenMP backend (default: all)")->check(CLI::Range(1, 4096));
   run->add_flag("--quiet", quiet, "No progress line");
   bool resume = false;
-  run->add_flag("--resume", resume, "Hopper: continue the study in --out from its last complete replica");
+  run->add_flag("--resume", resume,
+                "Continue the run in --out from its checkpoint (a hopper study: from the replica in progress), "
+                "with the same config");
 
   std::string analyze_path, report_dir;
   bool no_report = false;
@@ -114,12 +116,15 @@ int main(int argc, char** argv) {
     kdem::RunOptions options;
     options.out_dir = out_dir;
     options.progress = !quiet;
+    options.resume = resume;
     const kdem::RunResult r = kdem::run_scene(config, options);
     std::printf("kdem run: %ld steps, %d particles, %.2f s, %.3g particle-steps/s; output in %s\n", r.steps,
                 r.particles, r.wall_seconds, r.particle_steps_per_second, out_dir.c_str());
     if (r.interrupted) {
-      std::fprintf(stderr, "kdem run: interrupted after step %ld of %ld; %s/run.json is marked incomplete\n", r.steps,
-                   config.steps, out_dir.c_str());
+      std::fprintf(stderr,
+                   "kdem run: interrupted after step %ld of %ld; %s/run.json is marked incomplete; "
+                   "continue with: kdem run %s --out %s --resume\n",
+                   r.steps, config.steps, out_dir.c_str(), config_path.c_str(), out_dir.c_str());
       return 130;
     }
     return 0;

@@ -28,6 +28,7 @@ add_executable(kdem_tests
   test_rebuild_invariance.cpp
   test_lammps_parity.cpp
   test_engine_features.cpp
+  test_run_resume.cpp
   test_engine_state.cpp
   test_lammps_hopper_parity.cpp
   test_stability.cpp)

@@ -73,6 +73,8 @@ TEST_CASE("malformed configs give messages naming the key, the value and the all
       {"hopper", "static_time = 0.003", "static_time = 1e7", {"[protocol].static_time", "1e+07", "1e+06"}},
       {"hopper", "tau_dimless = 0.5", "tau_dimless = 1e12", {"[protocol].startup_taus", "steps"}},
       {"hopper", "[run]", "[run]\nhealth_every = 3000000000", {"[run].health_every", "3000000000"}},
+      {"box", "[run]", "[run]\ncheckpoint_interval = -60.0", {"[run].checkpoint_interval", "-60", ">= 0"}},
+      {"box", "[run]", "[run]\ncheckpoint_interval = inf", {"[run].checkpoint_interval", "inf"}},
       {"hopper", "height = 1.2", "height = 1e5", {"hopper.height", "particles"}},
       // A field grid the analysis cannot fold about the centreline.
       {"hopper", "[fields]", "[fields]\ndtheta = 2.0", {"[fields].dtheta", "15 angular bins", "even"}},

@@ -2,6 +2,7 @@
 
 #include "kdem/id_order_sum.hpp"
 #include "kdem/interrupt.hpp"
+#include "kdem/run_checkpoint.hpp"
 
 #include <Kokkos_Core.hpp>
 #include <Kokkos_Timer.hpp>
@@ -10,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numeric>
 #include <sstream>
 #include <unistd.h>
@@ -67,6 +69,47 @@ double host_translational_energy(const HostParticles& h) {
   return ke.total();
 }
 
+namespace {
+
+// thermo.csv's line for the current step.
+std::string thermo_line(const Simulation& sim, const HostParticles& h) {
+  char line[256];
+  std::snprintf(line, sizeof line, "%ld,%.9g,%d,%.17g,%d\n", sim.step_count(), sim.time(), h.n, host_kinetic_energy(h),
+                sim.neighbor_list().builds);
+  return line;
+}
+
+// The run's checkpoint, or nullptr without --resume. Throws ConfigError when there is none to
+// resume or it does not belong to this config and output.
+std::unique_ptr<RunCheckpoint> checkpoint_to_resume(const SceneConfig& c, const RunOptions& o) {
+  if (!o.resume) return nullptr;
+  const std::string path = run_checkpoint_path(o.out_dir);
+  if (!fs::exists(path)) {
+    std::string why = "a checkpoint is written every [run].checkpoint_interval seconds and when a run is interrupted";
+    std::ifstream j(fs::path(o.out_dir) / "run.json");
+    std::stringstream text;
+    text << j.rdbuf();
+    if (text.str().find("\"complete\": true") != std::string::npos) why = "its run.json says the run is complete";
+    throw ConfigError("config error: --resume: no checkpoint in '" + o.out_dir + "' (" + why +
+                      "); run without --resume");
+  }
+  auto k = std::make_unique<RunCheckpoint>(read_run_checkpoint(path));
+  if (k->config != c.resolved_toml)
+    throw ConfigError("config error: --resume: '" + o.out_dir +
+                      "' was run with a different configuration; resume with the config in its config.resolved.toml, "
+                      "or choose another --out");
+  if (k->engine.step > c.steps)
+    throw ConfigError("config error: --resume: the checkpoint in '" + o.out_dir + "' is at step " +
+                      std::to_string(k->engine.step) + ", past [run].steps = " + std::to_string(c.steps));
+  const fs::path thermo = fs::path(o.out_dir) / "thermo.csv";
+  if (!fs::exists(thermo) || fs::file_size(thermo) < static_cast<std::uintmax_t>(k->thermo_bytes))
+    throw ConfigError("config error: --resume: '" + thermo.string() + "' is missing or shorter than when the checkpoint " +
+                      "was written; it cannot be continued, run without --resume");
+  return k;
+}
+
+}  // namespace
+
 RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
   std::error_code ec;
   fs::create_directories(o.out_dir, ec);
@@ -77,6 +120,9 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
       throw ConfigError("config error: --out = '" + o.out_dir + "': the output directory cannot be created or written");
   }
   fs::remove(probe, ec);
+  const std::unique_ptr<RunCheckpoint> resume = checkpoint_to_resume(c, o);
+  const std::string checkpoint_path = run_checkpoint_path(o.out_dir);
+  if (!resume) fs::remove(checkpoint_path, ec);  // an earlier run's, never to be resumed into this one
   {
     std::ofstream r(fs::path(o.out_dir) / "config.resolved.toml");
     r << "# kdem " << kVersion << " (" << kGitHash << "): the configuration as run, defaults included\n"
@@ -85,8 +131,9 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
 
   const EngineSettings settings = engine_settings(c);
   const std::vector<PlaneWall> walls = make_walls(c);
-  Simulation sim(settings, to_device(insert_particles(c, walls)), walls);
-  sim.setup();
+  Simulation sim(settings, to_device(resume ? resume->engine.particles : insert_particles(c, walls)), walls);
+  if (resume) sim.restore_state(resume->engine);
+  else sim.setup();
 
   // Wall toggles in time order.
   struct Toggle {
@@ -97,31 +144,48 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
   for (size_t k = 0; k < c.walls.size(); ++k)
     for (double t : c.walls[k].toggle_at) toggles.push_back({t, static_cast<int>(k)});
   std::stable_sort(toggles.begin(), toggles.end(), [](const Toggle& a, const Toggle& b) { return a.time < b.time; });
-  size_t next_toggle = 0;
+  size_t next_toggle = resume ? static_cast<size_t>(resume->next_toggle) : 0;
+  if (next_toggle > toggles.size()) throw std::runtime_error(checkpoint_path + ": more wall toggles applied than the config has");
 
-  std::ofstream thermo(fs::path(o.out_dir) / "thermo.csv");
-  thermo << "step,time,particles,kinetic_energy,neighbor_builds\n";
-  auto log_thermo = [&](const HostParticles& h) {
-    char line[256];
-    std::snprintf(line, sizeof line, "%ld,%.9g,%d,%.17g,%d\n", sim.step_count(), sim.time(), h.n, host_kinetic_energy(h),
-                  sim.neighbor_list().builds);
-    thermo << line;
-  };
+  const fs::path thermo_path = fs::path(o.out_dir) / "thermo.csv";
+  // A resumed run keeps the lines up to its checkpoint (dropping any written after it, and the line
+  // an interrupt adds), so the file ends up as an uninterrupted run writes it.
+  if (resume) fs::resize_file(thermo_path, static_cast<std::uintmax_t>(resume->thermo_bytes));
+  std::ofstream thermo(thermo_path, resume ? std::ios::app : std::ios::trunc);
   auto snapshot = [&](const HostParticles& h, const std::string& name) {
     write_particles_csv((fs::path(o.out_dir) / name).string(), h, settings.box);
   };
-
-  {
+  if (!resume) {
+    thermo << "step,time,particles,kinetic_energy,neighbor_builds\n";
     HostParticles h = to_host(sim.particles());
-    log_thermo(h);
+    thermo << thermo_line(sim, h);
     if (c.snapshot_every > 0) snapshot(h, "particles_000000000.csv");
   }
+  const long first = sim.step_count() + 1;
+  const double wall_before = resume ? resume->wall_seconds : 0.0;
+  if (resume && o.progress)
+    std::fprintf(stderr, "resuming at step %ld of %ld (t = %.6g s) from %s\n", first - 1, c.steps, sim.time(),
+                 checkpoint_path.c_str());
+
+  auto write_checkpoint = [&](double wall_seconds) {
+    thermo.flush();
+    if (!thermo) throw std::runtime_error("error writing " + thermo_path.string());
+    RunCheckpoint k;
+    k.config = c.resolved_toml;
+    k.engine = sim.save_state();
+    k.next_toggle = static_cast<long>(next_toggle);
+    k.thermo_bytes = static_cast<long>(fs::file_size(thermo_path));
+    k.wall_seconds = wall_seconds;
+    write_run_checkpoint(checkpoint_path, k);
+  };
+
   InterruptGuard guard;
   Kokkos::Timer timer;
+  Kokkos::Timer since_checkpoint;
   double last_report = 0.0;
-  long done = 0;
+  long done = first - 1;
   bool interrupted = false;
-  for (long k = 1; k <= c.steps; ++k) {
+  for (long k = first; k <= c.steps; ++k) {
     while (next_toggle < toggles.size() && toggles[next_toggle].time <= sim.time()) {
       const int w = toggles[next_toggle].wall;
       sim.set_wall_active(w, !sim.walls()[w].active);
@@ -129,18 +193,26 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
     }
     sim.step();
     done = k;
-    interrupted = interrupt_requested() && k < c.steps;  // a signal at the last step ends nothing early
-    const bool do_thermo = k % c.thermo_every == 0 || k == c.steps || interrupted;
+    // A signal at the last step ends nothing early.
+    interrupted = (interrupt_requested() || k == o.stop_after_step) && k < c.steps;
+    const bool do_thermo = k % c.thermo_every == 0 || k == c.steps;
     const bool do_snap = c.snapshot_every > 0 && k % c.snapshot_every == 0;
-    if (do_thermo || do_snap) {
+    const bool do_checkpoint =
+        interrupted || (c.checkpoint_interval > 0.0 && since_checkpoint.seconds() >= c.checkpoint_interval && k < c.steps);
+    if (do_thermo || do_snap || do_checkpoint) {
       sim.check_health();  // nothing from a blown-up step is written
       HostParticles h = to_host(sim.particles());
-      if (do_thermo) log_thermo(h);
+      if (do_thermo) thermo << thermo_line(sim, h);
       if (do_snap) {
         char name[64];
         std::snprintf(name, sizeof name, "particles_%09ld.csv", k);
         snapshot(h, name);
       }
+      if (do_checkpoint) {
+        write_checkpoint(wall_before + timer.seconds());
+        since_checkpoint.reset();
+      }
+      if (interrupted && !do_thermo) thermo << thermo_line(sim, h);  // where it stopped; a resume drops it
     }
     if (interrupted) {
       if (o.progress) std::fprintf(stderr, "\n");
@@ -149,26 +221,34 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
     const double elapsed = timer.seconds();
     if (o.progress && (elapsed - last_report > 2.0 || k == c.steps)) {
       last_report = elapsed;
-      const double rate = k / elapsed;
+      const double rate = (k - first + 1) / elapsed;
       std::fprintf(stderr, "\rkdem run: step %ld/%ld  t = %.5f s  N = %d  %.0f steps/s  ETA %.0f s   ", k, c.steps,
                    sim.time(), sim.particles().n, rate, (c.steps - k) / rate);
       if (k == c.steps) std::fprintf(stderr, "\n");
     }
   }
+  thermo.close();
+  if (!thermo) throw std::runtime_error("error writing " + thermo_path.string());
   RunResult r;
-  r.wall_seconds = timer.seconds();
+  const double wall_here = timer.seconds();
+  r.wall_seconds = wall_before + wall_here;
   r.steps = done;
+  r.resumed_from_step = resume ? first - 1 : -1;
   r.interrupted = interrupted;
   r.particles = sim.particles().n;
-  r.particle_steps_per_second = r.wall_seconds > 0 ? double(done) * r.particles / r.wall_seconds : 0.0;
+  r.particle_steps_per_second = wall_here > 0 ? double(done - first + 1) * r.particles / wall_here : 0.0;
   sim.check_health();
   snapshot(to_host(sim.particles()), "particles_final.csv");
   std::ofstream j(fs::path(o.out_dir) / "run.json");
   j << "{\"complete\": " << (interrupted ? "false" : "true") << ", \"interrupted\": " << (interrupted ? "true" : "false")
-    << ", \"steps\": " << r.steps << ", \"steps_planned\": " << c.steps << ", \"particles\": " << r.particles
+    << ", \"steps\": " << r.steps << ", \"steps_planned\": " << c.steps << ", \"resumed_from_step\": "
+    << (resume ? std::to_string(r.resumed_from_step) : std::string("null")) << ", \"particles\": " << r.particles
     << ", \"wall_seconds\": " << r.wall_seconds
     << ", \"particle_steps_per_second\": " << r.particle_steps_per_second
     << ", \"neighbor_builds\": " << sim.neighbor_list().builds << ", \"provenance\": " << provenance_json() << "}\n";
+  j.close();
+  if (!j) throw std::runtime_error("error writing " + (fs::path(o.out_dir) / "run.json").string());
+  if (!interrupted) fs::remove(checkpoint_path, ec);  // complete: nothing to resume
   return r;
 }
 

@@ -79,6 +79,7 @@ SceneConfig parse_scene_config(const std::string& text, const std::string& sourc
     c.seed = static_cast<uint64_t>(t.integer("seed", Range::non_negative(), 1));
     c.health_every = t.integer("health_every", Range::closed(0, 1e9), 100);
     c.max_overlap = t.number("max_overlap", {0.0, 1.0, true, false}, 0.1);
+    c.checkpoint_interval = t.number("checkpoint_interval", Range::non_negative(), 600.0);
     t.finish();
   }
   {

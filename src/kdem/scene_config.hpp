@@ -30,6 +30,7 @@ struct SceneConfig {
   std::vector<std::string> warnings;  // accepted but worth saying (printed at start)
   long health_every = 100;   // steps between stability checks (0: none)
   double max_overlap = 0.1;  // overlap / smaller radius taken for a blown-up step
+  double checkpoint_interval = 600.0;  // wall-clock seconds between checkpoints (0: only on an interrupt)
   // [domain]
   std::array<double, 3> lo{}, hi{};
   std::array<bool, 3> periodic{};
