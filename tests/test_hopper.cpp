@@ -39,13 +39,14 @@ TEST_CASE("hopper geometry: r0, w0, wall normals and bounds", "[hopper]") {
   CHECK(g.top_width == Approx(0.8 + 2.0 * 15.0 * 0.2679491924311227).epsilon(1e-14));
   CHECK(g.y_exit == Approx(g.r0 * 0.9659258262890683).epsilon(1e-14));
   const auto walls = g.make_walls(test::spec_contact(0.5));
-  REQUIRE(walls.size() == 3);
+  REQUIRE(walls.size() == 5);
   // The orifice edges (x = ±D/2 at the exit) and the top corners (x = ±w0/2, h0 above) lie on the
   // walls' planes at the ends of their strips.
   const Vec3 edge_r = {0.4, g.y_exit, 0.0}, top_r = {0.5 * g.top_width, g.y_exit + 15.0, 0.0};
   const Vec3 edge_l = {-0.4, g.y_exit, 0.0}, top_l = {-0.5 * g.top_width, g.y_exit + 15.0, 0.0};
   const PlaneWall& R = walls[HopperGeometry::kRightWall];
   const PlaneWall& L = walls[HopperGeometry::kLeftWall];
+  Vec3 del_unused;
   CHECK(std::fabs(dot(edge_r - R.point, R.normal)) < 1e-14);
   CHECK(std::fabs(dot(top_r - R.point, R.normal)) < 1e-12);
   CHECK(std::fabs(dot(edge_l - L.point, L.normal)) < 1e-14);
@@ -66,6 +67,19 @@ TEST_CASE("hopper geometry: r0, w0, wall normals and bounds", "[hopper]") {
   CHECK(G.normal.y == 1.0);
   CHECK(G.s_lo <= -0.4);
   CHECK(G.s_hi >= 0.4);
+  // The rims: vertical, x = -+w0/2, facing in, from the walls' top corners upward.
+  const PlaneWall& RR = walls[HopperGeometry::kRightRim];
+  const PlaneWall& LR = walls[HopperGeometry::kLeftRim];
+  CHECK(std::fabs(dot(top_r - RR.point, RR.normal)) < 1e-12);
+  CHECK(std::fabs(dot(top_l - LR.point, LR.normal)) < 1e-12);
+  CHECK(dot(top_r - RR.point, RR.along) == Approx(RR.s_lo).epsilon(1e-14));
+  CHECK(dot(top_l - LR.point, LR.along) == Approx(LR.s_lo).epsilon(1e-14));
+  CHECK(RR.s_hi > g.y_exit + 3.0 * 15.0);  // above the highest fill site
+  CHECK(RR.normal.x == -1.0);
+  CHECK(LR.normal.x == 1.0);
+  // One-sided like every wall: behind a rim, outside the hopper, there is no contact.
+  CHECK_FALSE(wall_branch(RR, {0.5 * g.top_width + 0.05, g.y_exit + 20.0, 0.0}, del_unused));
+  CHECK_FALSE(wall_branch(LR, {-0.5 * g.top_width - 0.05, g.y_exit + 20.0, 0.0}, del_unused));
   // A particle just past the orifice edge, below the exit, touches only the edge line.
   Vec3 del;
   REQUIRE(wall_branch(R, {0.39, g.y_exit - 0.03, 0.0}, del));
@@ -355,6 +369,27 @@ TEST_CASE("removals far apart: particles wait below the removal plane, inside th
   CHECK(b.n_removed_below > 0);
   CHECK(b.n_inserted == b.n_above_exit + b.n_below_exit + b.n_removed_below + b.n_removed_shaping);
   CHECK(r.discharged.back() == Approx(b.below_exit + b.removed_below).epsilon(1e-12));
+}
+
+TEST_CASE("a fill standing above the walls stays inside the hopper while it settles", "[hopper][slow]") {
+  // The tiny hopper with a 6 d_p orifice: the fill for its shaping radius stands above the walls,
+  // and before the rims existed a particle splashed over the top of a wall during the settle and
+  // failed the replica as a leak (kdem sweep, orifice_width = 0.6).
+  std::string text = read_config_file(std::string(KDEM_TEST_DATA) + "/../cli/hopper_tiny.toml");
+  text.replace(text.find("orifice_width = 0.8"), 19, "orifice_width = 0.6");
+  const HopperConfig c = parse_hopper_config(text, "t.toml");
+  const HopperGeometry g = geometry_of(c);
+  const Scales sc = dimensionless_scales(c);
+  const double m_s = c.m_s_dimless * sc.mass_flow, tau = c.tau_dimless * sc.time;
+  double top = 0;
+  Rng rng(1);
+  (void)fill_hopper(c, g, hopper_fill_count(c, g, shaping_radius(c, g, m_s, tau)), rng, top);
+  REQUIRE(top > g.y_exit + g.height);  // the loose fill does stand above the walls
+  const PolarGrid grid = PolarGrid::for_hopper(g, c.field_dr, c.field_dtheta_deg * M_PI / 180.0);
+  const ReplicaResult r = run_replica(c, g, grid, 0, m_s, tau, {});
+  REQUIRE(r.complete);
+  const MassBook& b = r.mass;
+  CHECK(b.n_inserted == b.n_above_exit + b.n_below_exit + b.n_removed_below + b.n_removed_shaping);
 }
 
 TEST_CASE("hopper config errors name the key, the value and the range", "[hopper][config]") {

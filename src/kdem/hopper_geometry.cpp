@@ -21,7 +21,7 @@ Vec3 HopperGeometry::left_normal() const { return {std::cos(theta_w), std::sin(t
 Vec3 HopperGeometry::right_normal() const { return {-std::cos(theta_w), std::sin(theta_w), 0.0}; }
 
 std::vector<PlaneWall> HopperGeometry::make_walls(const HookeParams& wall_contact) const {
-  std::vector<PlaneWall> walls(3);
+  std::vector<PlaneWall> walls(5);
   const Vec3 apex = {0.0, 0.0, 0.0};
   // Side walls: strips through the apex, from the exit (s = r0) to the top (s = r_top).
   walls[kLeftWall] = PlaneWall{apex, left_normal(), 1, left_direction(), r0, r_top, wall_contact, 1};
@@ -30,6 +30,13 @@ std::vector<PlaneWall> HopperGeometry::make_walls(const HookeParams& wall_contac
   // edges and leaves no gap at the corners.
   walls[kGate] = PlaneWall{{0.0, y_exit, 0.0}, {0.0, 1.0, 0.0}, 1, {1.0, 0.0, 0.0}, -orifice_width, orifice_width,
                            wall_contact, 1};
+  // Rims: x = -+w0/2 facing in, from the top of the walls (s = y, h0 above the exit) to 4 h0 above
+  // the exit, above the highest fill site (3 h0).
+  const double y_top = y_exit + height;
+  walls[kLeftRim] = PlaneWall{{-0.5 * top_width, 0.0, 0.0}, {1.0, 0.0, 0.0}, 1, {0.0, 1.0, 0.0}, y_top,
+                              y_exit + 4.0 * height, wall_contact, 1};
+  walls[kRightRim] = PlaneWall{{0.5 * top_width, 0.0, 0.0}, {-1.0, 0.0, 0.0}, 1, {0.0, 1.0, 0.0}, y_top,
+                               y_exit + 4.0 * height, wall_contact, 1};
   return walls;
 }
 

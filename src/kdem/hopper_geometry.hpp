@@ -24,8 +24,11 @@ struct HopperGeometry {
 
   HopperGeometry(double D, double theta_w_rad, double h0, double h_m, double b);
 
-  // Indices of the walls make_walls returns.
-  static constexpr int kLeftWall = 0, kRightWall = 1, kGate = 2;
+  // Indices of the walls make_walls returns. The rims are vertical strips from the top of each side
+  // wall up to 4 h0 above the exit: the loose fill may stand above the walls (hopper_fill.hpp), and
+  // they keep a particle that splashes sideways there from falling outside the hopper. Below the
+  // top of the walls they touch nothing.
+  static constexpr int kLeftWall = 0, kRightWall = 1, kGate = 2, kLeftRim = 3, kRightRim = 4;
   std::vector<PlaneWall> make_walls(const HookeParams& wall_contact) const;
 
   // Unit inward normals of the side walls (pointing into the wedge) and their directions up the wall.

@@ -495,9 +495,22 @@ class ReplicaRunner {
     const int below = count_below(p.x, p.n, 1, y_remove);
     const int escaped = count_outside_except_bottom(p.x, p.n, box_);
     if (escaped > 0) {
+      // Name the first of them (lowest id) and where it is, against the box it left.
+      const HostParticles h = to_host(sim_->particles());
+      int first = -1;
+      for (int i = 0; i < h.n; ++i) {
+        const bool out = h.x(i, 0) < box_.lo[0] || h.x(i, 0) > box_.hi[0] || h.x(i, 1) > box_.hi[1] ||
+                         !(h.x(i, 1) == h.x(i, 1));
+        if (out && (first < 0 || h.id(i) < h.id(first))) first = i;
+      }
       std::ostringstream m;
-      m << "replica " << r_.replica << ": " << escaped << " particle(s) left the hopper domain at t = " << sim_->time()
-        << " s in phase " << phase_name(phase_) << " (a leak through a wall or an unstable time step)";
+      m << "replica " << r_.replica << ": " << escaped << " particle(s) left the hopper domain at step "
+        << sim_->step_count() << " (t = " << sim_->time() << " s) in phase " << phase_name(phase_);
+      if (first >= 0)
+        m << "; particle id " << h.id(first) << " at (x, y) = (" << h.x(first, 0) << ", " << h.x(first, 1)
+          << ") cm with v = (" << h.v(first, 0) << ", " << h.v(first, 1) << ") cm/s, outside x in [" << box_.lo[0]
+          << ", " << box_.hi[0] << "], y <= " << box_.hi[1];
+      m << " (a leak through a wall or an unstable time step: try a smaller [run].dt)";
       fail(m.str());
     }
     if (below == 0) return;
