@@ -70,7 +70,8 @@ add_library(kdem_config
   src/kdem/config_reader.cpp
   src/kdem/toml_writer.cpp
   src/kdem/scene_config.cpp
-  src/kdem/hopper_config.cpp)
+  src/kdem/hopper_config.cpp
+  src/kdem/config_patch.cpp)
 target_include_directories(kdem_config PUBLIC ${CMAKE_SOURCE_DIR}/src ${TOMLPP_INCLUDE_DIR})
 target_compile_options(kdem_config PRIVATE -Wall -Wextra)
 
@@ -80,7 +81,8 @@ target_compile_options(kdem_config PRIVATE -Wall -Wextra)
 add_library(kdem_fits
   src/kdem/flow_fit.cpp
   src/kdem/field_fits.cpp
-  src/kdem/hopper_theory.cpp)
+  src/kdem/hopper_theory.cpp
+  src/kdem/beverloo_fit.cpp)
 target_include_directories(kdem_fits PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(kdem_fits PRIVATE Eigen3::Eigen)
 target_compile_options(kdem_fits PRIVATE -Wall -Wextra)
@@ -98,6 +100,7 @@ add_library(kdem_core
   src/kdem/hopper_protocol.cpp
   src/kdem/replica_checkpoint.cpp
   src/kdem/hopper_study.cpp
+  src/kdem/hopper_sweep.cpp
   src/kdem/interrupt.cpp
   src/kdem/polar_fields.cpp
   src/kdem/hopper_fields.cpp

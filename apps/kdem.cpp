@@ -10,6 +10,7 @@
 #include "kdem/hopper_analysis.hpp"
 #include "kdem/hopper_config.hpp"
 #include "kdem/hopper_study.hpp"
+#include "kdem/hopper_sweep.hpp"
 #include "kdem/kokkos_session.hpp"
 #include "kdem/runner.hpp"
 #include "kdem/scene.hpp"
@@ -45,6 +46,20 @@ int main(int argc, char** argv) {
   analyze->add_option("--bulk", bulk, "Bulk fit range LO HI of r - r0 in d_p (default: the config's [analysis])")
       ->expected(2);
 
+  std::string sweep_config, sweep_out = "kdem-out/sweep";
+  std::vector<std::string> vary;
+  bool sweep_no_report = false;
+  CLI::App* sweep = app.add_subcommand("sweep", "Parametric study: one parameter at a time about a base hopper config; "
+                                                "each case run and analysed, the constants tabulated");
+  sweep->add_option("config", sweep_config, "Base hopper config (TOML)")->required();
+  sweep->add_option("--vary", vary, "table.key=v1,v2,... (repeat for more parameters, each varied on its own)")
+      ->required()
+      ->take_all();
+  sweep->add_option("--out", sweep_out, "Output directory: cases/<key>=<value>/ and sweep.csv, sweep.json, sweep.md");
+  sweep->add_option("--threads", threads, "Threads for the OpenMP backend (default: all)")->check(CLI::Range(1, 4096));
+  sweep->add_flag("--quiet", quiet, "No progress lines");
+  sweep->add_flag("--no-report", sweep_no_report, "Skip each case's figures and report.md");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -69,6 +84,44 @@ int main(int argc, char** argv) {
       return 2;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "kdem analyze failed: %s\n", e.what());
+      return 1;
+    }
+  }
+
+  if (*sweep) {
+    std::string text;
+    std::vector<kdem::SweepParameter> parameters;
+    try {
+      text = kdem::read_config_file(sweep_config);
+      for (const std::string& v : vary) parameters.push_back(kdem::parse_sweep_parameter(v));
+    } catch (const kdem::ConfigError& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    }
+    kdem::KokkosSession kokkos(threads);
+    try {
+      kdem::SweepOptions o;
+      o.out_dir = sweep_out;
+      o.progress = !quiet;
+      o.reports = !sweep_no_report;
+      const kdem::SweepResult r = kdem::run_hopper_sweep(text, sweep_config, parameters, o);
+      int complete = 0;
+      for (const kdem::SweepCase& c : r.cases) complete += c.status == "complete";
+      std::printf("kdem sweep: %d of %zu cases complete, %d failed; tables in %s/sweep.md, sweep.csv, sweep.json\n",
+                  complete, r.cases.size(), r.failed, sweep_out.c_str());
+      if (r.beverloo_fitted)
+        std::printf("kdem sweep: Beverloo fit over %d orifice widths: C = %.4g +- %.2g, k = %.4g +- %.2g\n",
+                    r.beverloo.line.points, r.beverloo.C.value, r.beverloo.C.se, r.beverloo.k.value, r.beverloo.k.se);
+      if (r.interrupted) {
+        std::fprintf(stderr, "kdem sweep: interrupted; run the same command again to continue\n");
+        return 130;
+      }
+      return r.failed > 0 ? 1 : 0;
+    } catch (const kdem::ConfigError& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "kdem sweep failed: %s\n", e.what());
       return 1;
     }
   }

@@ -29,6 +29,7 @@ add_executable(kdem_tests
   test_lammps_parity.cpp
   test_engine_features.cpp
   test_run_resume.cpp
+  test_hopper_sweep.cpp
   test_engine_state.cpp
   test_lammps_hopper_parity.cpp
   test_stability.cpp)
@@ -62,6 +63,12 @@ add_test(NAME hopper_run
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hopper_run.sh $<TARGET_FILE:kdem>
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/hopper_tiny.toml ${CMAKE_CURRENT_BINARY_DIR}/hopper_run)
 set_tests_properties(hopper_run PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+
+# End-to-end parametric sweep: cases, tables, reuse of complete cases, the Beverloo fit.
+add_test(NAME hopper_sweep
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hopper_sweep.sh $<TARGET_FILE:kdem>
+          ${CMAKE_CURRENT_SOURCE_DIR}/cli/hopper_tiny.toml ${CMAKE_CURRENT_BINARY_DIR}/hopper_sweep)
+set_tests_properties(hopper_sweep PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
 
 # Opt-in (-DKDEM_FUZZ=ON; needs clang, which scripts/fuzz-config installs from Debian if missing):
 # libFuzzer on the config loader for a bounded number of inputs.

@@ -1,5 +1,7 @@
 #include "kdem/hopper_analysis.hpp"
 
+#include "kdem/json_text.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -81,13 +83,6 @@ struct WindowResult {
 void write_fit_value(H5Output& h5, const std::string& g, const std::string& name, const FitValue& v) {
   h5.set_attribute(g, name, v.value);
   h5.set_attribute(g, name + "_se", v.se);
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream s;
-  s << std::setprecision(10) << v;
-  return s.str();
 }
 
 }  // namespace
@@ -352,6 +347,22 @@ AnalyzeResult analyze_run(const std::string& h5_path, const AnalyzeOptions& opti
 
   AnalyzeResult result;
   result.replicas = static_cast<int>(replicas.size());
+  result.m_dot = m;
+  result.m_s = ms;
+  result.tau = ta;
+  result.a = Wf.velocity.a;
+  result.F = Wf.velocity.F;
+  result.mu_e = Wf.ratios.mu_e;
+  result.K = Wf.ratios.K;
+  result.alpha = Wf.ratios.alpha;
+  result.mu_e_static = Ws.ratios.mu_e;
+  result.K_static = Ws.ratios.K;
+  result.alpha_static = Ws.ratios.alpha;
+  result.phi_flowing = Wf.phi_bulk;
+  result.m_th = m_th;
+  result.C_m = m.mean / m_th;
+  result.D = c.orifice_width / d;
+  result.beverloo_G = beverloo_G(theory["flowing"], c.thickness / d);
   { H5Output closed = std::move(h5); }  // closed before the report script reads the file
   if (options.report) {
     const std::string dir =

@@ -6,6 +6,9 @@
 #include <limits>
 #include <string>
 
+#include "kdem/field_fits.hpp"
+#include "kdem/flow_fit.hpp"
+
 namespace kdem {
 
 struct AnalyzeOptions {
@@ -18,6 +21,14 @@ struct AnalyzeOptions {
 struct AnalyzeResult {
   int replicas = 0;
   std::string report_path;  // report.md, when written
+  // The case's constants, dimensionless, as summary.json has them (what a parameter sweep tabulates).
+  MeanSe m_dot, m_s, tau;                          // steady rate and start-up fit over replicas
+  FitValue a, F, mu_e, K, alpha;                   // flowing bed
+  FitValue mu_e_static, K_static, alpha_static;    // static bed
+  double phi_flowing = std::numeric_limits<double>::quiet_NaN();
+  double m_th = std::numeric_limits<double>::quiet_NaN(), C_m = std::numeric_limits<double>::quiet_NaN();
+  double D = std::numeric_limits<double>::quiet_NaN();           // orifice width
+  double beverloo_G = std::numeric_limits<double>::quiet_NaN();  // G of the flowing bed's constants (§7)
 };
 
 // Throws ConfigError for a file that is not a kdem hopper run (or has no complete replica).

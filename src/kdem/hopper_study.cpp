@@ -1,5 +1,7 @@
 #include "kdem/hopper_study.hpp"
 
+#include "kdem/json_text.hpp"
+
 #include <Kokkos_Core.hpp>
 #include <Kokkos_Timer.hpp>
 #include <chrono>
@@ -39,23 +41,6 @@ ReplicaFlow read_replica_flow(const H5Output& h5, const std::string& group) {
 }
 
 namespace {
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream s;
-  s << std::setprecision(10) << v;
-  return s.str();
-}
-
-std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (char ch : text) {
-    if (ch == '"' || ch == '\\') out += '\\', out += ch;
-    else if (ch == '\n') out += "\\n";
-    else out += ch;
-  }
-  return out + "\"";
-}
 
 std::string replica_group(int k) {
   std::ostringstream s;

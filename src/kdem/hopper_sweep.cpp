@@ -1,0 +1,309 @@
+#include "kdem/hopper_sweep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "kdem/config_error.hpp"
+#include "kdem/config_patch.hpp"
+#include "kdem/hopper_config.hpp"
+#include "kdem/hopper_protocol.hpp"
+#include "kdem/hopper_study.hpp"
+#include "kdem/interrupt.hpp"
+#include "kdem/json_text.hpp"
+#include "kdem/version.hpp"
+
+namespace kdem {
+
+namespace fs = std::filesystem;
+
+SweepParameter parse_sweep_parameter(const std::string& argument) {
+  const auto fail = [&](const std::string& why) {
+    throw ConfigError("config error: --vary '" + argument + "': " + why +
+                      " (expected table.key=v1,v2,..., e.g. hopper.orifice_width=0.6,0.8,1.0)");
+  };
+  const size_t eq = argument.find('=');
+  if (eq == std::string::npos || eq == 0) fail("no '='");
+  SweepParameter p;
+  p.key = argument.substr(0, eq);
+  std::stringstream list(argument.substr(eq + 1));
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(v)) fail("'" + item + "' is not a finite number");
+    p.values.push_back(v);
+  }
+  if (p.values.empty()) fail("no values");
+  return p;
+}
+
+namespace {
+
+std::string file_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string case_name(const std::string& key, double value) {
+  char v[64];
+  std::snprintf(v, sizeof v, "%.6g", value);
+  return key + "=" + v;
+}
+
+// The config.resolved.toml a study writes, without its header line (which names the kdem version).
+std::string resolved_config_in(const fs::path& dir) {
+  const std::string text = file_text(dir / "config.resolved.toml");
+  const size_t eol = text.find('\n');
+  return eol == std::string::npos ? std::string() : text.substr(eol + 1);
+}
+
+// Runs the case's study unless its folder already holds a complete run of this config; resumes
+// from a checkpoint when there is one. Returns the study's interrupted flag.
+bool run_case(const HopperConfig& config, const fs::path& dir, bool progress) {
+  if (fs::exists(dir / "config.resolved.toml") &&
+      file_text(dir / "summary.json").find("\"complete\": true") != std::string::npos)
+    return false;
+  StudyOptions o;
+  o.out_dir = dir.string();
+  o.progress = progress;
+  o.resume = fs::exists(dir / ".hopper.checkpoint.h5") || fs::exists(dir / ".hopper.state.h5");
+  return run_hopper_study(config, o).interrupted;
+}
+
+struct Column {
+  const char* name;
+  FitValue (*get)(const AnalyzeResult&);
+};
+
+FitValue fv(double value, double se) {
+  FitValue f;
+  f.value = value;
+  f.se = se;
+  return f;
+}
+
+// The tabulated constants: each with its standard error (NaN where it has none).
+const std::vector<Column>& columns() {
+  static const std::vector<Column> c = {
+      {"m_dot", [](const AnalyzeResult& r) { return fv(r.m_dot.mean, r.m_dot.se); }},
+      {"m_s", [](const AnalyzeResult& r) { return fv(r.m_s.mean, r.m_s.se); }},
+      {"tau", [](const AnalyzeResult& r) { return fv(r.tau.mean, r.tau.se); }},
+      {"a", [](const AnalyzeResult& r) { return r.a; }},
+      {"F", [](const AnalyzeResult& r) { return r.F; }},
+      {"mu_e", [](const AnalyzeResult& r) { return r.mu_e; }},
+      {"K", [](const AnalyzeResult& r) { return r.K; }},
+      {"alpha", [](const AnalyzeResult& r) { return r.alpha; }},
+      {"mu_e_static", [](const AnalyzeResult& r) { return r.mu_e_static; }},
+      {"K_static", [](const AnalyzeResult& r) { return r.K_static; }},
+      {"alpha_static", [](const AnalyzeResult& r) { return r.alpha_static; }},
+      {"phi", [](const AnalyzeResult& r) { return fv(r.phi_flowing, NAN); }},
+      {"m_th", [](const AnalyzeResult& r) { return fv(r.m_th, NAN); }},
+      {"C_m", [](const AnalyzeResult& r) { return fv(r.C_m, NAN); }},
+      {"D", [](const AnalyzeResult& r) { return fv(r.D, NAN); }},
+      {"G", [](const AnalyzeResult& r) { return fv(r.beverloo_G, NAN); }},
+  };
+  return c;
+}
+
+std::string csv_number(double v) {
+  char s[40];
+  std::snprintf(s, sizeof s, "%.10g", v);
+  return s;
+}
+
+void write_tables(const fs::path& out, const std::string& base_name, const SweepResult& r) {
+  {
+    std::ofstream csv(out / "sweep.csv.partial");
+    csv << "parameter,value,case_dir,status,replicas";
+    for (const Column& c : columns()) csv << "," << c.name << "," << c.name << "_se";
+    csv << "\n";
+    for (const SweepCase& k : r.cases) {
+      std::string status = k.status;
+      for (char& ch : status)
+        if (ch == ',' || ch == '\n') ch = ';';
+      csv << k.key << "," << csv_number(k.value) << "," << k.dir << "," << status << ","
+          << (k.status == "complete" ? k.constants.replicas : 0);
+      for (const Column& c : columns()) {
+        const FitValue v = k.status == "complete" ? c.get(k.constants) : FitValue{};
+        csv << "," << csv_number(v.value) << "," << csv_number(v.se);
+      }
+      csv << "\n";
+    }
+  }
+  fs::rename(out / "sweep.csv.partial", out / "sweep.csv");
+
+  auto fit_json = [](const BeverlooFit& f) {
+    return "{\"C\": " + json_number(f.C.value) + ", \"C_se\": " + json_number(f.C.se) + ", \"k\": " +
+           json_number(f.k.value) + ", \"k_se\": " + json_number(f.k.se) + ", \"points\": " +
+           std::to_string(f.line.points) + ", \"chi2\": " + json_number(f.line.chi2) + ", \"dof\": " +
+           std::to_string(f.line.dof) + "}";
+  };
+  {
+    std::ofstream j(out / "sweep.json.partial");
+    j << "{\n  \"kdem_version\": " << json_string(kVersion) << ", \"git_hash\": " << json_string(kGitHash)
+      << ",\n  \"base_config\": " << json_string(base_name) << ",\n  \"complete\": "
+      << (!r.interrupted && r.failed == 0 ? "true" : "false") << ",\n  \"units\": "
+      << json_string("dimensionless (hopper-study.md section 1); value in the config's units") << ",\n  \"cases\": [";
+    for (size_t i = 0; i < r.cases.size(); ++i) {
+      const SweepCase& k = r.cases[i];
+      j << (i ? ",\n" : "\n") << "    {\"parameter\": " << json_string(k.key) << ", \"value\": " << json_number(k.value)
+        << ", \"dir\": " << json_string(k.dir) << ", \"status\": " << json_string(k.status);
+      if (k.status == "complete") {
+        j << ", \"replicas\": " << k.constants.replicas;
+        for (const Column& c : columns()) {
+          const FitValue v = c.get(k.constants);
+          j << ", \"" << c.name << "\": " << json_number(v.value) << ", \"" << c.name << "_se\": " << json_number(v.se);
+        }
+      }
+      j << "}";
+    }
+    j << "\n  ]";
+    if (r.beverloo_fitted)
+      j << ",\n  \"beverloo\": " << fit_json(r.beverloo) << ",\n  \"beverloo_plain\": " << fit_json(r.beverloo_plain);
+    j << "\n}\n";
+  }
+  fs::rename(out / "sweep.json.partial", out / "sweep.json");
+
+  {
+    std::ofstream md(out / "sweep.md.partial");
+    auto pm = [](const FitValue& v) {
+      char s[64];
+      if (!std::isfinite(v.value)) return std::string("-");
+      if (std::isfinite(v.se)) std::snprintf(s, sizeof s, "%.4g +- %.2g", v.value, v.se);
+      else std::snprintf(s, sizeof s, "%.4g", v.value);
+      return std::string(s);
+    };
+    md << "# Parametric sweep about " << base_name << "\n\n"
+       << "kdem " << kVersion << " (" << kGitHash << "). Dimensionless constants (hopper-study.md §1, §6), "
+       << "mean +- standard error over replicas (m, m_s, tau) or the fit's standard error.\n\n"
+       << "| parameter | value | status | replicas | m | m_s | tau | a | F | mu_e | K | alpha | K static | C_m |\n"
+       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const SweepCase& k : r.cases) {
+      const bool ok = k.status == "complete";
+      const AnalyzeResult& c = k.constants;
+      md << "| " << k.key << " | " << csv_number(k.value) << " | " << k.status << " | " << (ok ? c.replicas : 0);
+      if (ok)
+        md << " | " << pm(fv(c.m_dot.mean, c.m_dot.se)) << " | " << pm(fv(c.m_s.mean, c.m_s.se)) << " | "
+           << pm(fv(c.tau.mean, c.tau.se)) << " | " << pm(c.a) << " | " << pm(c.F) << " | " << pm(c.mu_e) << " | "
+           << pm(c.K) << " | " << pm(c.alpha) << " | " << pm(c.K_static) << " | " << pm(fv(c.C_m, NAN)) << " |\n";
+      else
+        md << " | - | - | - | - | - | - | - | - | - | - |\n";
+    }
+    if (r.beverloo_fitted) {
+      md << "\nBeverloo fit over the orifice widths, (m / G)^(2/3) = C^(2/3) (D - k): C = " << pm(r.beverloo.C)
+         << ", k = " << pm(r.beverloo.k) << " (" << r.beverloo.line.points << " cases); with G = 1 (m = C (D - k)^(3/2)): C = "
+         << pm(r.beverloo_plain.C) << ", k = " << pm(r.beverloo_plain.k) << ".\n";
+    }
+  }
+  fs::rename(out / "sweep.md.partial", out / "sweep.md");
+}
+
+}  // namespace
+
+SweepResult run_hopper_sweep(const std::string& base_text, const std::string& base_name,
+                             const std::vector<SweepParameter>& vary, const SweepOptions& o) {
+  if (vary.empty()) throw ConfigError("config error: kdem sweep: give at least one --vary table.key=v1,v2,...");
+  // Every case's config first: a bad key or value is reported before anything runs.
+  struct Planned {
+    std::string key, text;
+    double value;
+    HopperConfig config;
+  };
+  std::vector<Planned> plan;
+  for (const SweepParameter& p : vary)
+    for (double v : p.values) {
+      Planned k{p.key, config_with_value(base_text, base_name, p.key, v), v, {}};
+      const std::string name = base_name + " with " + case_name(p.key, v);
+      if (config_scene_kind(k.text, name) != "hopper")
+        throw ConfigError("config error: kdem sweep: " + base_name + " is not a hopper config (scene = \"hopper\")");
+      try {
+        k.config = parse_hopper_config(k.text, name);
+      } catch (const ConfigError& e) {
+        throw ConfigError(std::string(e.what()) + " (in the sweep's case " + case_name(p.key, v) + ")");
+      }
+      plan.push_back(std::move(k));
+    }
+
+  const fs::path out(o.out_dir);
+  std::error_code ec;
+  fs::create_directories(out / "cases", ec);
+  if (ec) throw ConfigError("config error: --out = '" + o.out_dir + "': the output directory cannot be created");
+
+  InterruptGuard guard;  // Ctrl-C between two cases stops the sweep there
+  SweepResult result;
+  std::map<std::string, std::string> dir_of_config;  // identical configs run once
+  for (const Planned& k : plan) result.cases.push_back({k.key, k.value, "", "not run", {}});
+  for (size_t i = 0; i < plan.size(); ++i) {
+    SweepCase& sc = result.cases[i];
+    const Planned& k = plan[i];
+    auto [it, fresh] = dir_of_config.emplace(k.config.resolved_toml, (out / "cases" / case_name(k.key, k.value)).string());
+    sc.dir = it->second;
+    if (!fresh) {  // the same config as an earlier case (the base value of another parameter)
+      const SweepCase& same = *std::find_if(result.cases.begin(), result.cases.begin() + i,
+                                            [&](const SweepCase& c) { return c.dir == sc.dir; });
+      sc.status = same.status;
+      sc.constants = same.constants;
+      continue;
+    }
+    if (result.interrupted || interrupt_requested()) {
+      result.interrupted = true;
+      continue;
+    }
+    if (o.progress)
+      std::fprintf(stderr, "kdem sweep: case %zu of %zu: %s = %g in %s\n", i + 1, plan.size(), k.key.c_str(), k.value,
+                   sc.dir.c_str());
+    if (fs::exists(fs::path(sc.dir) / "config.resolved.toml") && resolved_config_in(sc.dir) != k.config.resolved_toml)
+      throw ConfigError("config error: kdem sweep: '" + sc.dir +
+                        "' holds a run of another configuration (the base config changed?); choose another --out");
+    try {
+      fs::create_directories(sc.dir);
+      std::ofstream(fs::path(sc.dir) / "config.toml") << "# " << base_name << " with " << case_name(k.key, k.value)
+                                                      << " (kdem sweep)\n" << k.text;
+      if (run_case(k.config, sc.dir, o.progress)) {
+        sc.status = "interrupted";
+        result.interrupted = true;
+        continue;
+      }
+      AnalyzeOptions a;
+      a.report = o.reports;
+      sc.constants = analyze_run((fs::path(sc.dir) / "hopper.h5").string(), a);
+      sc.status = "complete";
+    } catch (const std::exception& e) {  // this case's (a phase missed its criterion, the fill did not fit, ...)
+      sc.status = std::string("failed: ") + e.what();
+      ++result.failed;
+      if (o.progress) std::fprintf(stderr, "kdem sweep: case %zu failed: %s\n", i + 1, e.what());
+    }
+  }
+
+  std::vector<double> D, m, m_se, G;
+  std::map<std::string, bool> seen;
+  for (const SweepCase& c : result.cases)
+    if (c.key == "hopper.orifice_width" && c.status == "complete" && !seen[c.dir]) {
+      seen[c.dir] = true;
+      D.push_back(c.constants.D);
+      m.push_back(c.constants.m_dot.mean);
+      m_se.push_back(c.constants.m_dot.se);
+      G.push_back(c.constants.beverloo_G);
+    }
+  if (D.size() >= 3) {
+    result.beverloo_fitted = true;
+    result.beverloo = fit_beverloo(D, m, m_se, G);
+    result.beverloo_plain = fit_beverloo(D, m, m_se, std::vector<double>(D.size(), 1.0));
+  }
+  write_tables(out, base_name, result);
+  return result;
+}
+
+}  // namespace kdem

@@ -1,0 +1,53 @@
+#pragma once
+// `kdem sweep`: the parametric study of hopper-study.md §8. One parameter varies at a time about a
+// base hopper config; each case is a complete study (kdem run) in a folder of its own, analysed
+// (kdem analyze), and the cases' constants are tabulated as the paper's tables are, with the
+// cross-case Beverloo fit m = C G (D - k)^(3/2) when the orifice width varies.
+#include <string>
+#include <vector>
+
+#include "kdem/beverloo_fit.hpp"
+#include "kdem/hopper_analysis.hpp"
+
+namespace kdem {
+
+// "table.key=v1,v2,..." (values in the config's units, e.g. hopper.orifice_width=0.6,0.8,1.0).
+struct SweepParameter {
+  std::string key;
+  std::vector<double> values;
+};
+// Throws ConfigError naming the argument when it is not of that form or a value is not a number.
+SweepParameter parse_sweep_parameter(const std::string& argument);
+
+struct SweepOptions {
+  std::string out_dir = "kdem-out/sweep";
+  bool progress = true;
+  bool reports = true;  // each case's report (figures and report.md) besides its analysis
+};
+
+struct SweepCase {
+  std::string key;
+  double value = 0.0;
+  std::string dir;     // the case's folder (shared by cases whose configs are identical)
+  std::string status;  // "complete", "interrupted", "not run" or "failed: <why>"
+  AnalyzeResult constants;  // when complete
+};
+
+struct SweepResult {
+  std::vector<SweepCase> cases;
+  bool interrupted = false;
+  int failed = 0;
+  // Over the complete cases of hopper.orifice_width, when 3 or more: with each case's G, and the
+  // plain Beverloo law (G = 1).
+  bool beverloo_fitted = false;
+  BeverlooFit beverloo, beverloo_plain;
+};
+
+// Runs (or, for cases whose folders hold a complete run of the same config, reuses; or resumes
+// from a checkpoint) every case and writes sweep.csv, sweep.json and sweep.md into out_dir. A case
+// that fails is recorded and the others still run; Ctrl-C stops the sweep after the current
+// case's checkpoint (kdem sweep again continues it).
+SweepResult run_hopper_sweep(const std::string& base_text, const std::string& base_name,
+                             const std::vector<SweepParameter>& vary, const SweepOptions& options);
+
+}  // namespace kdem

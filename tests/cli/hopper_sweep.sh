@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# End-to-end: `kdem sweep` on the tiny hopper runs and analyses each case in its own folder, runs a
+# case that repeats another's config once, tabulates the constants (sweep.csv, sweep.json, sweep.md)
+# with the Beverloo fit over three orifice widths, reuses complete cases when run again, and a case
+# equals an ordinary `kdem run` of its config.toml. A malformed --vary is refused with exit 2.
+# Usage: hopper_sweep.sh KDEM CONFIG WORKDIR
+set -euo pipefail
+kdem=$1 config=$2 work=$3
+rm -rf "$work" && mkdir -p "$work"
+py=/usr/bin/python3; [ -x "$py" ] || py=python3
+
+set +e
+"$kdem" sweep "$config" --vary hopper.orifice_width=0.6,x --out "$work/bad" 2> "$work/bad.err"
+rc=$?
+set -e
+[ "$rc" = 2 ] || { echo "malformed --vary: exit $rc, expected 2"; exit 1; }
+grep -q "hopper.orifice_width=0.6,x" "$work/bad.err" || { echo "the message does not quote the argument"; cat "$work/bad.err"; exit 1; }
+
+sweep=("$kdem" sweep "$config" --vary hopper.orifice_width=0.6,0.7,0.8 --vary hopper.wall_mu=0.5 --out "$work/s"
+       --no-report --quiet --threads 2)
+"${sweep[@]}"
+base_case="$work/s/cases/hopper.orifice_width=0.8"
+before=$(stat -c %Y "$base_case/config.resolved.toml")  # written when a study starts
+sleep 1
+"${sweep[@]}" > "$work/again.log"  # everything complete: nothing runs again
+[ "$(stat -c %Y "$base_case/config.resolved.toml")" = "$before" ] || { echo "a complete case was run again"; exit 1; }
+"$kdem" run "$work/s/cases/hopper.orifice_width=0.7/config.toml" --out "$work/alone" --quiet --threads 2
+
+"$py" - "$work" <<'PY'
+import csv, json, math, os, sys
+w = sys.argv[1]
+rows = list(csv.DictReader(open(os.path.join(w, "s", "sweep.csv"))))
+assert [(r["parameter"], float(r["value"])) for r in rows] == [
+    ("hopper.orifice_width", 0.6), ("hopper.orifice_width", 0.7), ("hopper.orifice_width", 0.8),
+    ("hopper.wall_mu", 0.5)], rows
+assert all(r["status"] == "complete" for r in rows), [r["status"] for r in rows]
+# wall_mu = 0.5 is the base config, as orifice_width = 0.8 is: one run, one folder.
+assert rows[3]["case_dir"] == rows[2]["case_dir"] and rows[3]["m_dot"] == rows[2]["m_dot"], rows
+assert sorted(os.listdir(os.path.join(w, "s", "cases"))) == [
+    "hopper.orifice_width=0.6", "hopper.orifice_width=0.7", "hopper.orifice_width=0.8"]
+for r in rows:
+    assert int(r["replicas"]) == 2 and float(r["m_dot"]) > 0 and float(r["m_dot_se"]) > 0, r
+# The flow rate grows with the orifice.
+m = [float(r["m_dot"]) for r in rows[:3]]
+assert m[0] < m[1] < m[2], m
+# A case is an ordinary run of its config.toml.
+alone = json.load(open(os.path.join(w, "alone", "summary.json")))
+case = json.load(open(os.path.join(rows[1]["case_dir"], "summary.json")))
+assert alone["m_dot_dimless"] == case["m_dot_dimless"], (alone["m_dot_dimless"], case["m_dot_dimless"])
+s = json.load(open(os.path.join(w, "s", "sweep.json")))
+assert s["complete"] is True and len(s["cases"]) == 4, s
+b = s["beverloo_plain"]
+assert b["points"] == 3 and b["C"] is not None and b["C"] > 0 and b["k"] is not None, b
+# The plain fit's line goes through the three points within their errors: D in d_p, m dimensionless.
+for r in rows[:3]:
+    D, mm, se = float(r["D"]), float(r["m_dot"]), float(r["m_dot_se"])
+    pred = b["C"] * (D - b["k"]) ** 1.5
+    assert abs(pred - mm) < 5 * se + 1e-9, (D, mm, se, pred)
+md = open(os.path.join(w, "s", "sweep.md")).read()
+assert "Beverloo fit" in md and "| hopper.wall_mu | 0.5 | complete |" in md, md
+print("kdem sweep: cases, shared folder, reuse, tables and the Beverloo fit ok")
+PY
