@@ -89,11 +89,11 @@ int main(int argc, char** argv) {
   }
 
   if (*sweep) {
-    std::string text;
-    std::vector<kdem::SweepParameter> parameters;
-    try {
-      text = kdem::read_config_file(sweep_config);
+    std::vector<kdem::SweepCasePlan> plan;
+    try {  // every case validated before Kokkos starts
+      std::vector<kdem::SweepParameter> parameters;
       for (const std::string& v : vary) parameters.push_back(kdem::parse_sweep_parameter(v));
+      plan = kdem::plan_hopper_sweep(kdem::read_config_file(sweep_config), sweep_config, parameters);
     } catch (const kdem::ConfigError& e) {
       std::fprintf(stderr, "%s\n", e.what());
       return 2;
@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
       o.out_dir = sweep_out;
       o.progress = !quiet;
       o.reports = !sweep_no_report;
-      const kdem::SweepResult r = kdem::run_hopper_sweep(text, sweep_config, parameters, o);
+      const kdem::SweepResult r = kdem::run_hopper_sweep(plan, sweep_config, o);
       int complete = 0;
       for (const kdem::SweepCase& c : r.cases) complete += c.status == "complete";
       std::printf("kdem sweep: %d of %zu cases complete, %d failed; tables in %s/sweep.md, sweep.csv, sweep.json\n",

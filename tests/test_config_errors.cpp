@@ -100,6 +100,8 @@ TEST_CASE("malformed configs give messages naming the key, the value and the all
        {"[protocol].settle_energy", "spin", "translational"}},
       {"hopper", "[contact]", "[contact]\nkt = 0.0", {"[contact].kt", "mu"}},
       {"hopper", "bulk_hi = 4.0", "bulk_hi = 0.1", {"[analysis].bulk_hi", "0.1"}},
+      {"hopper", "bulk_hi = 4.0", "bulk_hi = 5.0", {"[analysis].bulk_hi", "5", "free surface", "free_surface_radius"}},
+      {"hopper", "bulk_lo = 0.5\nbulk_hi = 4.0", "", {"[analysis].bulk_lo", "20 (the default)", "free surface"}},
       // A time step beyond stability.
       {"box", "dt = 1e-6", "dt = 2e-5", {"[run].dt", "2e-05", "collision time"}},
       {"hopper", "dt = 3e-6", "dt = 1e-5", {"[run].dt", "collision time"}},
@@ -197,10 +199,33 @@ TEST_CASE("inputs the config fuzzer found are ConfigErrors", "[config][fuzz]") {
 
 TEST_CASE("a time step that resolves collisions only coarsely is accepted with a warning", "[config]") {
   // tests/cli/hopper_tiny.toml runs at dt = 3e-6 s, 1/14 of the smallest pair's collision time.
+  auto dt_warnings = [](const HopperConfig& c) {
+    std::vector<std::string> w;
+    for (const std::string& s : c.warnings)
+      if (s.find("[run].dt") != std::string::npos) w.push_back(s);
+    return w;
+  };
   const HopperConfig coarse = parse_hopper_config(base("hopper"), "tiny.toml");
-  REQUIRE(coarse.warnings.size() == 1);
-  CHECK_THAT(coarse.warnings[0], Catch::Contains("[run].dt = 3e-06") && Catch::Contains("coarsely"));
+  REQUIRE(dt_warnings(coarse).size() == 1);
+  CHECK_THAT(dt_warnings(coarse)[0], Catch::Contains("[run].dt = 3e-06") && Catch::Contains("coarsely"));
   std::string fine = base("hopper");
   fine.replace(fine.find("dt = 3e-6"), 9, "dt = 1e-6");
-  CHECK(parse_hopper_config(fine, "fine.toml").warnings.empty());  // the paper's 1/43
+  CHECK(dt_warnings(parse_hopper_config(fine, "fine.toml")).empty());  // the paper's 1/43
+}
+
+TEST_CASE("a bulk range above the flowing bed's free surface is refused, or warned of when the surface "
+          "falls below it during collection", "[config]") {
+  // tests/cli/hopper_tiny.toml: r0 = 1.5455 cm, r_d = 2.0 cm, surface_drop = 0.2 cm, d_p = 0.1 cm: the
+  // flowing bed reaches 4.545 d_p above the exit at the start of flow collection, 2.545 at its end.
+  const HopperConfig tiny = parse_hopper_config(base("hopper"), "tiny.toml");  // bulk_hi = 4.0
+  bool warned = false;
+  for (const std::string& w : tiny.warnings)
+    warned = warned || (w.find("[analysis].bulk_hi = 4") != std::string::npos && w.find("2.54") != std::string::npos);
+  CHECK(warned);
+  std::string text = base("hopper");
+  text.replace(text.find("bulk_hi = 4.0"), 13, "bulk_hi = 2.5");
+  for (const std::string& w : parse_hopper_config(text, "t.toml").warnings) CHECK(w.find("bulk_hi") == std::string::npos);
+  // Without [analysis].bulk_hi the default (80) is cut at the surface at the end of collection.
+  text.replace(text.find("bulk_hi = 2.5"), 13, "");
+  CHECK(parse_hopper_config(text, "t.toml").bulk_hi == 2.5);
 }

@@ -42,7 +42,7 @@ TEST_CASE("a sweep case's config is the base config with one value replaced", "[
   CHECK(parse_hopper_config(config_with_value(base, "tiny", "run.replicas", 3), "case").replicas == 3);
   CHECK(parse_hopper_config(config_with_value(base, "tiny", "hopper.height", 2), "case").height == 2.0);
   CHECK(parse_hopper_config(config_with_value(base, "tiny", "protocol.settle_ke", 2e-3), "case").settle_ke == 2e-3);
-  const std::string without_fields = base.substr(0, base.find("[fields]"));
+  const std::string without_fields = base.substr(0, base.find("[fields]")) + base.substr(base.find("[analysis]"));
   CHECK(parse_hopper_config(config_with_value(without_fields, "tiny", "fields.sample_every", 300), "case").field_sample_every ==
         300);
   // Malformed keys are refused here; unknown keys and bad values by the config reader, as usual.

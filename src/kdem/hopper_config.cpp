@@ -174,8 +174,38 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
   }
   {
     TableReader t = root.table("analysis");
+    // The flowing bed's fits take the bins with r - r0 (in d_p) in [bulk_lo, bulk_hi] over the flow
+    // collection, while the free surface falls from r_d to r_d - surface_drop. A range past r_d
+    // fits bins that were empty all along: refused. One past r_d - surface_drop fits bins that
+    // empty during the window: warned. The default is the paper's (20, 80), cut at that surface.
+    const double r0 = c.orifice_width / (2.0 * std::sin(c.wall_angle_deg * M_PI / 180.0));
+    const double bed_start = (c.free_surface_radius - r0) / c.diameter;
+    const double bed_end = (c.free_surface_radius - c.surface_drop - r0) / c.diameter;
     c.bulk_lo = t.number("bulk_lo", Range::non_negative(), 20.0);
-    c.bulk_hi = t.number("bulk_hi", {c.bulk_lo, 1e9, true, false}, std::max(80.0, c.bulk_lo + 1.0));
+    if (c.bulk_lo >= bed_start) {
+      std::ostringstream m;
+      m << c.bulk_lo << (t.has("bulk_lo") ? "" : " (the default)") << " is above the free surface of the flowing bed (r_d - r0 = "
+        << bed_start << " d_p): set [analysis] bulk_lo and bulk_hi below " << bed_end
+        << " (the surface at the end of flow collection)";
+      t.fail("bulk_lo", m.str());
+    }
+    const double default_hi = bed_end < 80.0 && bed_end > c.bulk_lo ? std::floor(bed_end * 10.0) / 10.0 : 80.0;
+    c.bulk_hi = t.number("bulk_hi", {c.bulk_lo, 1e9, true, false}, std::max(default_hi, c.bulk_lo + 1.0));
+    if (c.bulk_hi > bed_start) {
+      std::ostringstream m;
+      m << c.bulk_hi << " reaches above the free surface of the flowing bed (r_d - r0 = " << bed_start
+        << " d_p, with protocol.free_surface_radius = " << c.free_surface_radius << " cm and r0 = " << r0
+        << " cm): its bins hold no particles; lower it to at most " << bed_end
+        << " (the surface at the end of flow collection) or raise protocol.free_surface_radius";
+      t.fail("bulk_hi", m.str());
+    }
+    if (c.bulk_hi > bed_end) {
+      std::ostringstream m;
+      m << "[analysis].bulk_hi = " << c.bulk_hi << " reaches above the free surface at the end of flow collection (r_d - "
+        << "surface_drop - r0 = " << bed_end << " d_p): the top bins of the bulk range empty while the flowing "
+        << "bed's fields are collected";
+      c.warnings.push_back(m.str());
+    }
     c.wall_exclusion = t.number("wall_exclusion", Range::non_negative(), 2.0);
     t.finish();
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -212,19 +213,13 @@ void write_tables(const fs::path& out, const std::string& base_name, const Sweep
 
 }  // namespace
 
-SweepResult run_hopper_sweep(const std::string& base_text, const std::string& base_name,
-                             const std::vector<SweepParameter>& vary, const SweepOptions& o) {
+std::vector<SweepCasePlan> plan_hopper_sweep(const std::string& base_text, const std::string& base_name,
+                                             const std::vector<SweepParameter>& vary) {
   if (vary.empty()) throw ConfigError("config error: kdem sweep: give at least one --vary table.key=v1,v2,...");
-  // Every case's config first: a bad key or value is reported before anything runs.
-  struct Planned {
-    std::string key, text;
-    double value;
-    HopperConfig config;
-  };
-  std::vector<Planned> plan;
+  std::vector<SweepCasePlan> plan;
   for (const SweepParameter& p : vary)
     for (double v : p.values) {
-      Planned k{p.key, config_with_value(base_text, base_name, p.key, v), v, {}};
+      SweepCasePlan k{p.key, v, config_with_value(base_text, base_name, p.key, v), {}};
       const std::string name = base_name + " with " + case_name(p.key, v);
       if (config_scene_kind(k.text, name) != "hopper")
         throw ConfigError("config error: kdem sweep: " + base_name + " is not a hopper config (scene = \"hopper\")");
@@ -233,9 +228,16 @@ SweepResult run_hopper_sweep(const std::string& base_text, const std::string& ba
       } catch (const ConfigError& e) {
         throw ConfigError(std::string(e.what()) + " (in the sweep's case " + case_name(p.key, v) + ")");
       }
+      for (const std::string& w : k.config.warnings)
+        std::fprintf(stderr, "warning: case %s: %s\n", case_name(p.key, v).c_str(), w.c_str());
       plan.push_back(std::move(k));
     }
+  return plan;
+}
 
+SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::string& base_name,
+                             const SweepOptions& o) {
+  using Planned = SweepCasePlan;
   const fs::path out(o.out_dir);
   std::error_code ec;
   fs::create_directories(out / "cases", ec);
@@ -244,13 +246,22 @@ SweepResult run_hopper_sweep(const std::string& base_text, const std::string& ba
   InterruptGuard guard;  // Ctrl-C between two cases stops the sweep there
   SweepResult result;
   std::map<std::string, std::string> dir_of_config;  // identical configs run once
-  for (const Planned& k : plan) result.cases.push_back({k.key, k.value, "", "not run", {}});
+  std::vector<bool> first_with_config;
+  for (const Planned& k : plan) {
+    auto [it, fresh] = dir_of_config.emplace(k.config.resolved_toml, (out / "cases" / case_name(k.key, k.value)).string());
+    result.cases.push_back({k.key, k.value, it->second, "not run", {}});
+    first_with_config.push_back(fresh);
+    // A folder from an earlier sweep must hold this case's config: resumed or reused, it would
+    // otherwise mix two studies.
+    if (fresh && fs::exists(fs::path(it->second) / "config.resolved.toml") &&
+        resolved_config_in(it->second) != k.config.resolved_toml)
+      throw ConfigError("config error: kdem sweep: '" + it->second +
+                        "' holds a run of another configuration (the base config changed?); choose another --out");
+  }
   for (size_t i = 0; i < plan.size(); ++i) {
     SweepCase& sc = result.cases[i];
     const Planned& k = plan[i];
-    auto [it, fresh] = dir_of_config.emplace(k.config.resolved_toml, (out / "cases" / case_name(k.key, k.value)).string());
-    sc.dir = it->second;
-    if (!fresh) {  // the same config as an earlier case (the base value of another parameter)
+    if (!first_with_config[i]) {  // the same config as an earlier case (the base value of another parameter)
       const SweepCase& same = *std::find_if(result.cases.begin(), result.cases.begin() + i,
                                             [&](const SweepCase& c) { return c.dir == sc.dir; });
       sc.status = same.status;
@@ -264,9 +275,6 @@ SweepResult run_hopper_sweep(const std::string& base_text, const std::string& ba
     if (o.progress)
       std::fprintf(stderr, "kdem sweep: case %zu of %zu: %s = %g in %s\n", i + 1, plan.size(), k.key.c_str(), k.value,
                    sc.dir.c_str());
-    if (fs::exists(fs::path(sc.dir) / "config.resolved.toml") && resolved_config_in(sc.dir) != k.config.resolved_toml)
-      throw ConfigError("config error: kdem sweep: '" + sc.dir +
-                        "' holds a run of another configuration (the base config changed?); choose another --out");
     try {
       fs::create_directories(sc.dir);
       std::ofstream(fs::path(sc.dir) / "config.toml") << "# " << base_name << " with " << case_name(k.key, k.value)
@@ -303,6 +311,13 @@ SweepResult run_hopper_sweep(const std::string& base_text, const std::string& ba
     result.beverloo_plain = fit_beverloo(D, m, m_se, std::vector<double>(D.size(), 1.0));
   }
   write_tables(out, base_name, result);
+  if (o.reports) {  // figures; the tables are written already, so a missing matplotlib costs only them
+    const char* scripts = std::getenv("KDEM_SCRIPTS_DIR");
+    const std::string cmd = "/usr/bin/python3 '" + std::string(scripts ? scripts : KDEM_SCRIPTS_DIR) +
+                            "/sweep-report' '" + (out / "sweep.json").string() + "' > /dev/null";
+    if (std::system(cmd.c_str()) != 0)
+      std::fprintf(stderr, "kdem sweep: warning: the figures were not made (%s failed)\n", cmd.c_str());
+  }
   return result;
 }
 

@@ -8,6 +8,7 @@
 
 #include "kdem/beverloo_fit.hpp"
 #include "kdem/hopper_analysis.hpp"
+#include "kdem/hopper_config.hpp"
 
 namespace kdem {
 
@@ -22,7 +23,7 @@ SweepParameter parse_sweep_parameter(const std::string& argument);
 struct SweepOptions {
   std::string out_dir = "kdem-out/sweep";
   bool progress = true;
-  bool reports = true;  // each case's report (figures and report.md) besides its analysis
+  bool reports = true;  // each case's report (figures and report.md), and the sweep's figures (scripts/sweep-report)
 };
 
 struct SweepCase {
@@ -43,11 +44,24 @@ struct SweepResult {
   BeverlooFit beverloo, beverloo_plain;
 };
 
+// One case: the base config with `key` set to `value`, as text and as validated.
+struct SweepCasePlan {
+  std::string key;
+  double value = 0.0;
+  std::string text;
+  HopperConfig config;
+};
+
+// Every case's config, validated (and its warnings printed), before anything runs. Throws
+// ConfigError naming the case for a key or value the config reader refuses.
+std::vector<SweepCasePlan> plan_hopper_sweep(const std::string& base_text, const std::string& base_name,
+                                             const std::vector<SweepParameter>& vary);
+
 // Runs (or, for cases whose folders hold a complete run of the same config, reuses; or resumes
 // from a checkpoint) every case and writes sweep.csv, sweep.json and sweep.md into out_dir. A case
 // that fails is recorded and the others still run; Ctrl-C stops the sweep after the current
 // case's checkpoint (kdem sweep again continues it).
-SweepResult run_hopper_sweep(const std::string& base_text, const std::string& base_name,
-                             const std::vector<SweepParameter>& vary, const SweepOptions& options);
+SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::string& base_name,
+                             const SweepOptions& options);
 
 }  // namespace kdem

@@ -25,6 +25,18 @@ sleep 1
 "${sweep[@]}" > "$work/again.log"  # everything complete: nothing runs again
 [ "$(stat -c %Y "$base_case/config.resolved.toml")" = "$before" ] || { echo "a complete case was run again"; exit 1; }
 "$kdem" run "$work/s/cases/hopper.orifice_width=0.7/config.toml" --out "$work/alone" --quiet --threads 2
+# Another base config into the same folders is refused before anything runs.
+sed 's/^seed = 7/seed = 8/' "$config" > "$work/other.toml"
+set +e
+"$kdem" sweep "$work/other.toml" --vary hopper.orifice_width=0.7 --out "$work/s" --quiet 2> "$work/other.err"
+rc=$?
+set -e
+[ "$rc" = 2 ] && grep -q "another configuration" "$work/other.err" || { echo "a changed base config: exit $rc"; cat "$work/other.err"; exit 1; }
+# The figures (kdem sweep makes them unless --no-report).
+"$py" "$(dirname "$config")/../../scripts/sweep-report" "$work/s/sweep.json" "$work/figures" > /dev/null
+for f in beverloo.png sweep_hopper_orifice_width.png sweep_hopper_wall_mu.png; do
+  [ -s "$work/figures/$f" ] || { echo "sweep-report did not write $f"; exit 1; }
+done
 
 "$py" - "$work" <<'PY'
 import csv, json, math, os, sys
