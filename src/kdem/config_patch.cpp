@@ -33,4 +33,10 @@ std::string config_with_value(const std::string& text, const std::string& source
   return to_toml_string(*doc);
 }
 
+std::string config_without_table(const std::string& text, const std::string& source_name, const std::string& table) {
+  std::unique_ptr<toml::table> doc = parse_toml(text, source_name);
+  doc->erase(table);
+  return to_toml_string(*doc);
+}
+
 }  // namespace kdem

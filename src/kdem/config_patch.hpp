@@ -13,4 +13,8 @@ namespace kdem {
 std::string config_with_value(const std::string& text, const std::string& source_name, const std::string& dotted_key,
                               double value);
 
+// `text` without its table `table` (none: unchanged), as TOML text in the resolved form
+// (to_toml_string): two runs whose configs agree but for [analysis] are the same simulation.
+std::string config_without_table(const std::string& text, const std::string& source_name, const std::string& table);
+
 }  // namespace kdem

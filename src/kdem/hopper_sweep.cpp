@@ -70,6 +70,13 @@ std::string resolved_config_in(const fs::path& dir) {
   return eol == std::string::npos ? std::string() : text.substr(eol + 1);
 }
 
+// Whether two resolved configs describe the same simulation: [analysis] only tells kdem analyze
+// where to fit, so a case folder run with another bulk range is reused and analysed anew.
+bool same_simulation(const std::string& a, const std::string& b) {
+  return config_without_table(a, "config.resolved.toml", "analysis") ==
+         config_without_table(b, "config.resolved.toml", "analysis");
+}
+
 // Runs the case's study unless its folder already holds a complete run of this config; resumes
 // from a checkpoint when there is one. Returns the study's interrupted flag.
 bool run_case(const HopperConfig& config, const fs::path& dir, bool progress) {
@@ -254,7 +261,7 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
     // A folder from an earlier sweep must hold this case's config: resumed or reused, it would
     // otherwise mix two studies.
     if (fresh && fs::exists(fs::path(it->second) / "config.resolved.toml") &&
-        resolved_config_in(it->second) != k.config.resolved_toml)
+        !same_simulation(resolved_config_in(it->second), k.config.resolved_toml))
       throw ConfigError("config error: kdem sweep: '" + it->second +
                         "' holds a run of another configuration (the base config changed?); choose another --out");
   }
@@ -286,6 +293,8 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
       }
       AnalyzeOptions a;
       a.report = o.reports;
+      a.bulk_lo = k.config.bulk_lo;  // this sweep's range, whatever the folder's run was analysed with
+      a.bulk_hi = k.config.bulk_hi;
       sc.constants = analyze_run((fs::path(sc.dir) / "hopper.h5").string(), a);
       sc.status = "complete";
     } catch (const std::exception& e) {  // this case's (a phase missed its criterion, the fill did not fit, ...)

@@ -2,7 +2,8 @@
 # End-to-end: `kdem sweep` on the tiny hopper runs and analyses each case in its own folder, runs a
 # case that repeats another's config once, tabulates the constants (sweep.csv, sweep.json, sweep.md)
 # with the Beverloo fit over three orifice widths, reuses complete cases when run again, and a case
-# equals an ordinary `kdem run` of its config.toml. A malformed --vary is refused with exit 2.
+# equals an ordinary `kdem run` of its config.toml; another [analysis] range reuses the runs and
+# analyses them anew, another base config is refused. A malformed --vary is refused with exit 2.
 # Usage: hopper_sweep.sh KDEM CONFIG WORKDIR
 set -euo pipefail
 kdem=$1 config=$2 work=$3
@@ -72,3 +73,9 @@ md = open(os.path.join(w, "s", "sweep.md")).read()
 assert "Beverloo fit" in md and "| hopper.wall_mu | 0.5 | complete |" in md, md
 print("kdem sweep: cases, shared folder, reuse, tables and the Beverloo fit ok")
 PY
+# Another [analysis] range only: the runs are reused and analysed anew with it.
+sed 's/^bulk_hi = 4.0/bulk_hi = 2.5/' "$config" > "$work/rebulk.toml"
+"$kdem" sweep "$work/rebulk.toml" --vary hopper.orifice_width=0.8 --out "$work/s" --no-report --quiet > /dev/null
+[ "$(stat -c %Y "$base_case/config.resolved.toml")" = "$before" ] || { echo "a new bulk range ran the case again"; exit 1; }
+grep -q '"bulk_hi": 2.5' "$base_case/summary.json" || { echo "the case was not analysed with the new range"; exit 1; }
+echo "kdem sweep: another bulk range reuses the runs and analyses them anew: ok"
