@@ -1,5 +1,6 @@
 #include "kdem/hopper_analysis.hpp"
 
+#include "kdem/config_patch.hpp"
 #include "kdem/json_text.hpp"
 
 #include <cmath>
@@ -98,14 +99,19 @@ AnalyzeResult analyze_run(const std::string& h5_path, const AnalyzeOptions& opti
   }();
   if (!h5.exists("/config") || !h5.exists("/replicas"))
     throw ConfigError("analyze: '" + h5_path + "' is not a kdem hopper run (no /config or /replicas)");
-  HopperConfig c = parse_hopper_config(h5.read_text("/config"), h5_path + ":/config");
+  // The run's config, with the bulk range given here put in before it is read: the reader checks
+  // the range against the bed, and a run whose own range it refuses can still be analysed with one
+  // it accepts.
+  std::string config_text = h5.read_text("/config");
+  const std::string source = h5_path + ":/config";
   if (std::isfinite(options.bulk_lo) || std::isfinite(options.bulk_hi)) {
     if (!(std::isfinite(options.bulk_lo) && std::isfinite(options.bulk_hi) && options.bulk_lo >= 0 &&
           options.bulk_hi > options.bulk_lo))
       throw ConfigError("analyze: --bulk LO HI needs 0 <= LO < HI (r - r0 in particle diameters)");
-    c.bulk_lo = options.bulk_lo;
-    c.bulk_hi = options.bulk_hi;
+    config_text = config_with_value(config_text, source, "analysis.bulk_lo", options.bulk_lo);
+    config_text = config_with_value(config_text, source, "analysis.bulk_hi", options.bulk_hi);
   }
+  const HopperConfig c = parse_hopper_config(config_text, source);
   if (!h5.exists("/fields_grid"))
     throw ConfigError("analyze: '" + h5_path + "' has no fields: the run had [fields].enabled = false");
   const HopperGeometry geo(c.orifice_width, c.wall_angle_deg * M_PI / 180.0, c.height, c.below_exit, c.thickness);

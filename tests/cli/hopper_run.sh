@@ -114,6 +114,25 @@ set +e
 "$kdem" analyze "$work/does-not-exist.h5" 2>"$work/analyze_err.txt"; rc=$?
 set -e
 [ "$rc" -eq 2 ] && grep -q "does-not-exist.h5" "$work/analyze_err.txt" || { echo "analyze on a missing file: rc $rc"; exit 1; }
+# A run whose stored [analysis] range the reader now refuses (above the flowing bed, as older kdem
+# let through) is refused by analyze, naming the key, and analysed with a --bulk range it accepts.
+if "$py" -c "import h5py" 2>/dev/null; then
+  mkdir -p "$work/old_range" && cp "$work/full/hopper.h5" "$work/full/summary.json" "$work/old_range/"
+  "$py" - "$work/old_range/hopper.h5" <<'PY'
+import sys, h5py
+with h5py.File(sys.argv[1], "r+") as f:
+    text = f["config"][()].decode()
+    assert "bulk_hi = 4.0" in text, text
+    del f["config"]
+    f["config"] = text.replace("bulk_hi = 4.0", "bulk_hi = 9.0")
+PY
+  set +e
+  "$kdem" analyze "$work/old_range/hopper.h5" --no-report 2>"$work/old_range_err.txt"; rc=$?
+  set -e
+  [ "$rc" -eq 2 ] && grep -q "bulk_hi" "$work/old_range_err.txt" || { echo "analyze of a refused range: rc $rc"; cat "$work/old_range_err.txt"; exit 1; }
+  "$kdem" analyze "$work/old_range/hopper.h5" --no-report --bulk 0.5 2.5 > /dev/null
+  grep -q '"bulk_hi": 2.5' "$work/old_range/summary.json" || { echo "--bulk was not used"; exit 1; }
+fi
 
 # Interrupted: SIGINT a second in; the run must end by itself with 130 and a valid, incomplete output.
 set +e
