@@ -57,9 +57,13 @@ std::string file_text(const fs::path& p) {
   return s.str();
 }
 
+// The shortest text that reads back as `value`: distinct values never share a case folder.
 std::string case_name(const std::string& key, double value) {
   char v[64];
-  std::snprintf(v, sizeof v, "%.6g", value);
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(v, sizeof v, "%.*g", digits, value);
+    if (std::strtod(v, nullptr) == value) break;
+  }
   return key + "=" + v;
 }
 
