@@ -29,6 +29,23 @@ HopperGeometry geometry_of(const HopperConfig& c) {
   return HopperGeometry(c.orifice_width, c.wall_angle_deg * M_PI / 180.0, c.height, c.below_exit, c.thickness);
 }
 
+// The tiny hopper with one line of its config replaced.
+HopperConfig tiny_config_with(const std::string& line, const std::string& replacement) {
+  std::string text = read_config_file(std::string(KDEM_TEST_DATA) + "/../cli/hopper_tiny.toml");
+  const size_t at = text.find(line);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, line.size(), replacement);
+  return parse_hopper_config(text, "hopper_tiny.toml with " + replacement);
+}
+
+// Replica 0 of `c`, shaped with the config's m_s and tau.
+ReplicaResult run_replica_0(const HopperConfig& c) {
+  const HopperGeometry g = geometry_of(c);
+  const Scales sc = dimensionless_scales(c);
+  const PolarGrid grid = PolarGrid::for_hopper(g, c.field_dr, c.field_dtheta_deg * M_PI / 180.0);
+  return run_replica(c, g, grid, 0, c.m_s_dimless * sc.mass_flow, c.tau_dimless * sc.time, {});
+}
+
 }  // namespace
 
 TEST_CASE("hopper geometry: r0, w0, wall normals and bounds", "[hopper]") {
@@ -357,13 +374,7 @@ TEST_CASE("removals far apart: particles wait below the removal plane, inside th
   // Between removals 10,000 steps (0.03 s) apart, discharged particles fall centimetres below the
   // removal plane; the box must reach down that far, or a health check takes them for an escape
   // and the replica fails (as it did with a box 2 d_p below the plane).
-  std::string text = read_config_file(std::string(KDEM_TEST_DATA) + "/../cli/hopper_tiny.toml");
-  text.replace(text.find("remove_every = 50"), 17, "remove_every = 10000");
-  const HopperConfig c = parse_hopper_config(text, "t.toml");
-  const HopperGeometry g = geometry_of(c);
-  const Scales sc = dimensionless_scales(c);
-  const PolarGrid grid = PolarGrid::for_hopper(g, c.field_dr, c.field_dtheta_deg * M_PI / 180.0);
-  const ReplicaResult r = run_replica(c, g, grid, 0, c.m_s_dimless * sc.mass_flow, c.tau_dimless * sc.time, {});
+  const ReplicaResult r = run_replica_0(tiny_config_with("remove_every = 50", "remove_every = 10000"));
   REQUIRE(r.complete);
   const MassBook& b = r.mass;
   CHECK(b.n_removed_below > 0);
@@ -375,18 +386,15 @@ TEST_CASE("a fill standing above the walls stays inside the hopper while it sett
   // The tiny hopper with a 6 d_p orifice: the fill for its shaping radius stands above the walls,
   // and before the rims existed a particle splashed over the top of a wall during the settle and
   // failed the replica as a leak (kdem sweep, orifice_width = 0.6).
-  std::string text = read_config_file(std::string(KDEM_TEST_DATA) + "/../cli/hopper_tiny.toml");
-  text.replace(text.find("orifice_width = 0.8"), 19, "orifice_width = 0.6");
-  const HopperConfig c = parse_hopper_config(text, "t.toml");
+  const HopperConfig c = tiny_config_with("orifice_width = 0.8", "orifice_width = 0.6");
   const HopperGeometry g = geometry_of(c);
   const Scales sc = dimensionless_scales(c);
-  const double m_s = c.m_s_dimless * sc.mass_flow, tau = c.tau_dimless * sc.time;
   double top = 0;
   Rng rng(1);
-  (void)fill_hopper(c, g, hopper_fill_count(c, g, shaping_radius(c, g, m_s, tau)), rng, top);
+  (void)fill_hopper(c, g, hopper_fill_count(c, g, shaping_radius(c, g, c.m_s_dimless * sc.mass_flow, c.tau_dimless * sc.time)),
+                    rng, top);
   REQUIRE(top > g.y_exit + g.height);  // the loose fill does stand above the walls
-  const PolarGrid grid = PolarGrid::for_hopper(g, c.field_dr, c.field_dtheta_deg * M_PI / 180.0);
-  const ReplicaResult r = run_replica(c, g, grid, 0, m_s, tau, {});
+  const ReplicaResult r = run_replica_0(c);
   REQUIRE(r.complete);
   const MassBook& b = r.mass;
   CHECK(b.n_inserted == b.n_above_exit + b.n_below_exit + b.n_removed_below + b.n_removed_shaping);

@@ -52,17 +52,18 @@ inline int count_below(const Vec3View& x, int n, int axis, double level) {
   return below;
 }
 
-// Particles outside the box in x, above it in y, or with a non-finite y: everywhere a particle can
-// leave a box that is open only at the bottom (where falling particles are discharged).
+// Outside the box in x, above it in y, or with a non-finite y: everywhere a particle can leave a
+// box that is open only at the bottom (where falling particles are discharged).
+KOKKOS_INLINE_FUNCTION bool outside_except_bottom(double x, double y, const Box& b) {
+  return x < b.lo[0] || x > b.hi[0] || y > b.hi[1] || !(y == y);
+}
+
+// How many particles are outside_except_bottom.
 inline int count_outside_except_bottom(const Vec3View& x, int n, const Box& b) {
   int outside = 0;
   Kokkos::parallel_reduce(
       "kdem::count_outside", Kokkos::RangePolicy<ExecSpace>(0, n),
-      KOKKOS_LAMBDA(int i, int& s) {
-        const bool out = x(i, 0) < b.lo[0] || x(i, 0) > b.hi[0] || x(i, 1) > b.hi[1] || !(x(i, 1) == x(i, 1));
-        s += out ? 1 : 0;
-      },
-      outside);
+      KOKKOS_LAMBDA(int i, int& s) { s += outside_except_bottom(x(i, 0), x(i, 1), b) ? 1 : 0; }, outside);
   return outside;
 }
 

@@ -97,11 +97,12 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
     c.pair_kernel = t.string("pair_kernel", {"auto", "full_list", "colored"}, std::string("auto"));
     t.finish();
   }
+  // The wedge's exit radius and wall length (hopper_geometry.hpp), which later tables are checked against.
+  const double theta = c.wall_angle_deg * M_PI / 180.0;
+  const double r0 = c.orifice_width / (2.0 * std::sin(theta));
+  const double r_top = r0 + c.height / std::cos(theta);
   {
     TableReader t = root.table("protocol");
-    const double theta = c.wall_angle_deg * M_PI / 180.0;
-    const double r0 = c.orifice_width / (2.0 * std::sin(theta));
-    const double r_top = r0 + c.height / std::cos(theta);
     c.solid_fraction = t.number("solid_fraction", {0.0, 0.74, true, false}, 0.6);
     // The paper's r_d = h0 + r0 - 2.6 cm; it must leave a bed above the orifice and stay in the hopper.
     const double r_d_default = c.height + r0 - 2.6;
@@ -178,7 +179,6 @@ HopperConfig parse_hopper_config(const std::string& text, const std::string& sou
     // collection, while the free surface falls from r_d to r_d - surface_drop. A range past r_d
     // fits bins that were empty all along: refused. One past r_d - surface_drop fits bins that
     // empty during the window: warned. The default is the paper's (20, 80), cut at that surface.
-    const double r0 = c.orifice_width / (2.0 * std::sin(c.wall_angle_deg * M_PI / 180.0));
     const double bed_start = (c.free_surface_radius - r0) / c.diameter;
     const double bed_end = (c.free_surface_radius - c.surface_drop - r0) / c.diameter;
     c.bulk_lo = t.number("bulk_lo", Range::non_negative(), 20.0);

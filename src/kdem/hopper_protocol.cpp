@@ -498,11 +498,8 @@ class ReplicaRunner {
       // Name the first of them (lowest id) and where it is, against the box it left.
       const HostParticles h = to_host(sim_->particles());
       int first = -1;
-      for (int i = 0; i < h.n; ++i) {
-        const bool out = h.x(i, 0) < box_.lo[0] || h.x(i, 0) > box_.hi[0] || h.x(i, 1) > box_.hi[1] ||
-                         !(h.x(i, 1) == h.x(i, 1));
-        if (out && (first < 0 || h.id(i) < h.id(first))) first = i;
-      }
+      for (int i = 0; i < h.n; ++i)
+        if (outside_except_bottom(h.x(i, 0), h.x(i, 1), box_) && (first < 0 || h.id(i) < h.id(first))) first = i;
       std::ostringstream m;
       m << "replica " << r_.replica << ": " << escaped << " particle(s) left the hopper domain at step "
         << sim_->step_count() << " (t = " << sim_->time() << " s) in phase " << phase_name(phase_);
