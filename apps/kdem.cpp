@@ -47,14 +47,20 @@ int main(int argc, char** argv) {
       ->expected(2);
 
   std::string sweep_config, sweep_out = "kdem-out/sweep";
-  std::vector<std::string> vary;
+  std::vector<std::string> vary, vary_with;
   bool sweep_no_report = false;
   CLI::App* sweep = app.add_subcommand("sweep", "Parametric study: one parameter at a time about a base hopper config; "
                                                 "each case run and analysed, the constants tabulated");
   sweep->add_option("config", sweep_config, "Base hopper config (TOML)")->required();
-  sweep->add_option("--vary", vary, "table.key=v1,v2,... (repeat for more parameters, each varied on its own)")
-      ->required()
-      ->take_all();
+  CLI::Option* vary_option =
+      sweep->add_option("--vary", vary, "table.key=v1,v2,... (repeat for more parameters, each varied on its own)")
+          ->required()
+          ->take_all();
+  CLI::Option* with_option =
+      sweep->add_option("--with", vary_with,
+                        "table.key=w1,w2,...: a key that moves with the --vary before it, value for value "
+                        "(e.g. --vary hopper.wall_angle=10,20 --with hopper.orifice_width=0.54,1.06)")
+          ->take_all();
   sweep->add_option("--out", sweep_out, "Output directory: cases/<key>=<value>/ and sweep.csv, sweep.json, sweep.md");
   sweep->add_option("--threads", threads, "Threads for the OpenMP backend (default: all)")->check(CLI::Range(1, 4096));
   sweep->add_flag("--quiet", quiet, "No progress lines");
@@ -91,8 +97,18 @@ int main(int argc, char** argv) {
   if (*sweep) {
     std::vector<kdem::SweepCasePlan> plan;
     try {  // every case validated before Kokkos starts
+      // In the order given: each --with belongs to the --vary before it.
       std::vector<kdem::SweepParameter> parameters;
-      for (const std::string& v : vary) parameters.push_back(kdem::parse_sweep_parameter(v));
+      size_t next_vary = 0, next_with = 0;
+      for (const CLI::Option* given : sweep->parse_order()) {
+        if (given == vary_option) parameters.push_back(kdem::parse_sweep_parameter(vary.at(next_vary++)));
+        if (given != with_option) continue;
+        const std::string& w = vary_with.at(next_with++);
+        if (parameters.empty())
+          throw kdem::ConfigError("config error: --with '" + w + "' comes before any --vary; put it after the --vary " +
+                                  "whose values it follows");
+        kdem::add_co_varied_key(parameters.back(), w);
+      }
       plan = kdem::plan_hopper_sweep(kdem::read_config_file(sweep_config), sweep_config, parameters);
     } catch (const kdem::ConfigError& e) {
       std::fprintf(stderr, "%s\n", e.what());

@@ -2,6 +2,7 @@
 // --vary argument is read strictly, and the Beverloo fit recovers C and k with honest errors.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <random>
 
@@ -65,6 +66,55 @@ TEST_CASE("--vary is table.key=v1,v2,... with finite numbers", "[sweep][config]"
     INFO(bad);
     CHECK_THAT(error_of([&] { parse_sweep_parameter(bad); }), Catch::Contains("--vary") && Catch::Contains(bad));
   }
+}
+
+TEST_CASE("--with moves a second key with a --vary, value for value", "[sweep][config]") {
+  // hopper-study.md §8's wedge-angle cases hold r0 at its base value: D = 2 r0 sin theta_w.
+  const std::string base = tiny_text();
+  const HopperConfig b = parse_hopper_config(base, "tiny");
+  const double pi = std::acos(-1.0);
+  const double r0 = b.orifice_width / (2.0 * std::sin(b.wall_angle_deg * pi / 180.0));
+  const std::vector<double> angles = {10.0, 15.0, 20.0}, margins = {0.25, 0.2, 0.15};
+  std::string widths;
+  for (double a : angles) {
+    char w[40];
+    std::snprintf(w, sizeof w, "%s%.17g", widths.empty() ? "" : ",", 2.0 * r0 * std::sin(a * pi / 180.0));
+    widths += w;
+  }
+  SweepParameter angle = parse_sweep_parameter("hopper.wall_angle=10,15,20");
+  add_co_varied_key(angle, "hopper.orifice_width=" + widths);
+  add_co_varied_key(angle, "protocol.fill_margin=0.25,0.2,0.15");
+  const std::vector<SweepCasePlan> plan = plan_hopper_sweep(base, "tiny", {angle});
+  REQUIRE(plan.size() == 3);
+  for (size_t i = 0; i < plan.size(); ++i) {
+    const HopperConfig& c = plan[i].config;
+    CHECK(plan[i].key == "hopper.wall_angle");
+    CHECK(plan[i].value == angles[i]);
+    REQUIRE(plan[i].with.size() == 2);
+    CHECK(plan[i].with[0].key == "hopper.orifice_width");
+    CHECK(plan[i].with[1].value == margins[i]);
+    CHECK(c.wall_angle_deg == angles[i]);
+    CHECK(c.fill_margin == plan[i].with[1].value);
+    CHECK(c.orifice_width / (2.0 * std::sin(c.wall_angle_deg * pi / 180.0)) == Approx(r0).epsilon(1e-14));
+  }
+  // The middle case is the base config (the widths' text reads back to 0.8 within round-off).
+  CHECK(plan[1].config.orifice_width == Approx(b.orifice_width).epsilon(1e-15));
+  // Refused, naming --with and the argument: another count of values, a key already varied, a
+  // malformed argument.
+  SweepParameter p = parse_sweep_parameter("hopper.wall_angle=15,16,17");
+  CHECK_THAT(error_of([&] { add_co_varied_key(p, "hopper.orifice_width=0.6,0.8"); }),
+             Catch::Contains("--with 'hopper.orifice_width=0.6,0.8'") && Catch::Contains("2 values") &&
+                 Catch::Contains("has 3"));
+  CHECK_THAT(error_of([&] { add_co_varied_key(p, "hopper.wall_angle=1,2,3"); }),
+             Catch::Contains("--with") && Catch::Contains("already"));
+  add_co_varied_key(p, "hopper.wall_mu=0.1,0.2,0.3");
+  CHECK_THAT(error_of([&] { add_co_varied_key(p, "hopper.wall_mu=0.4,0.5,0.6"); }), Catch::Contains("already"));
+  CHECK_THAT(error_of([&] { add_co_varied_key(p, "hopper.wall_mu=0.4,x,0.6"); }),
+             Catch::Contains("--with") && Catch::Contains("'x'"));
+  // A value the reader refuses names the whole case.
+  add_co_varied_key(p, "hopper.height=1.2,1.2,-1");
+  CHECK_THAT(error_of([&] { plan_hopper_sweep(base, "tiny", {p}); }),
+             Catch::Contains("height") && Catch::Contains("hopper.wall_angle=17+hopper.wall_mu=0.3+hopper.height=-1"));
 }
 
 TEST_CASE("the Beverloo fit recovers C and k, and its errors match the scatter of noisy data", "[sweep][fit]") {

@@ -13,16 +13,17 @@ std::string config_with_value(const std::string& text, const std::string& source
   const size_t dot = dotted_key.find('.');
   if (dot == std::string::npos || dot == 0 || dot + 1 == dotted_key.size() ||
       dotted_key.find('.', dot + 1) != std::string::npos)
-    throw ConfigError("config error: --vary '" + dotted_key + "': name a key as table.key, e.g. hopper.orifice_width");
+    throw ConfigError("config error: sweep key '" + dotted_key +
+                      "' (--vary or --with): name a key as table.key, e.g. hopper.orifice_width");
   if (!std::isfinite(value))
-    throw ConfigError("config error: --vary " + dotted_key + ": the value must be a finite number");
+    throw ConfigError("config error: sweep key " + dotted_key + ": the value must be a finite number");
   const std::string table_name = dotted_key.substr(0, dot), key = dotted_key.substr(dot + 1);
   std::unique_ptr<toml::table> doc = parse_toml(text, source_name);
   toml::node* node = doc->get(table_name);
   if (node == nullptr) node = &doc->insert_or_assign(table_name, toml::table{}).first->second;
   toml::table* table = node->as_table();
   if (table == nullptr)
-    throw ConfigError("config error: --vary " + dotted_key + ": '" + table_name + "' in " + source_name +
+    throw ConfigError("config error: sweep key " + dotted_key + ": '" + table_name + "' in " + source_name +
                       " is not a table");
   // An integral value is written as an integer: integer keys need one, number keys take one.
   const bool integral = value == std::floor(value) && std::fabs(value) < 9.0e15;

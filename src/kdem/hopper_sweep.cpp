@@ -22,14 +22,17 @@ namespace kdem {
 
 namespace fs = std::filesystem;
 
-SweepParameter parse_sweep_parameter(const std::string& argument) {
+namespace {
+
+// "table.key=v1,v2,..." as given to `option` (--vary or --with).
+SweepKey parse_key_values(const std::string& argument, const char* option) {
   const auto fail = [&](const std::string& why) {
-    throw ConfigError("config error: --vary '" + argument + "': " + why +
+    throw ConfigError(std::string("config error: ") + option + " '" + argument + "': " + why +
                       " (expected table.key=v1,v2,..., e.g. hopper.orifice_width=0.6,0.8,1.0)");
   };
   const size_t eq = argument.find('=');
   if (eq == std::string::npos || eq == 0) fail("no '='");
-  SweepParameter p;
+  SweepKey p;
   p.key = argument.substr(0, eq);
   std::stringstream list(argument.substr(eq + 1));
   std::string item;
@@ -48,6 +51,28 @@ SweepParameter parse_sweep_parameter(const std::string& argument) {
   return p;
 }
 
+}  // namespace
+
+SweepParameter parse_sweep_parameter(const std::string& argument) {
+  SweepKey k = parse_key_values(argument, "--vary");
+  return {std::move(k.key), std::move(k.values), {}};
+}
+
+void add_co_varied_key(SweepParameter& parameter, const std::string& argument) {
+  SweepKey k = parse_key_values(argument, "--with");
+  const auto fail = [&](const std::string& why) {
+    throw ConfigError("config error: --with '" + argument + "': " + why +
+                      " (a --with key moves with the --vary before it, value for value)");
+  };
+  if (k.values.size() != parameter.values.size())
+    fail(std::to_string(k.values.size()) + " values, but --vary " + parameter.key + " has " +
+         std::to_string(parameter.values.size()));
+  bool repeated = k.key == parameter.key;
+  for (const SweepKey& w : parameter.with) repeated = repeated || w.key == k.key;
+  if (repeated) fail(k.key + " is varied by that --vary already");
+  parameter.with.push_back(std::move(k));
+}
+
 namespace {
 
 std::string file_text(const fs::path& p) {
@@ -57,14 +82,35 @@ std::string file_text(const fs::path& p) {
   return s.str();
 }
 
-// The shortest text that reads back as `value`: distinct values never share a case folder.
-std::string case_name(const std::string& key, double value) {
+// The shortest text that reads back as `value`: distinct values never share a case folder. An
+// integer is written out in full (10, not 1e+01).
+std::string shortest_text(double value) {
   char v[64];
+  if (value == std::floor(value) && std::fabs(value) < 1e15) {
+    std::snprintf(v, sizeof v, "%.0f", value);
+    return v;
+  }
   for (int digits = 1; digits <= 17; ++digits) {
     std::snprintf(v, sizeof v, "%.*g", digits, value);
     if (std::strtod(v, nullptr) == value) break;
   }
-  return key + "=" + v;
+  return v;
+}
+
+std::string setting_name(const std::string& key, double value) { return key + "=" + shortest_text(value); }
+
+// "key=value", and "+key2=value2" for each key varied with it: the case's folder and its name in messages.
+std::string case_name(const std::string& key, double value, const std::vector<SweepSetting>& with) {
+  std::string name = setting_name(key, value);
+  for (const SweepSetting& w : with) name += "+" + setting_name(w.key, w.value);
+  return name;
+}
+
+// The keys varied with the parameter, as "key=value; key=value" (empty when none).
+std::string with_text(const std::vector<SweepSetting>& with) {
+  std::string t;
+  for (const SweepSetting& w : with) t += (t.empty() ? "" : "; ") + setting_name(w.key, w.value);
+  return t;
 }
 
 // The config.resolved.toml a study writes, without its header line (which names the kdem version).
@@ -138,14 +184,14 @@ std::string csv_number(double v) {
 void write_tables(const fs::path& out, const std::string& base_name, const SweepResult& r) {
   {
     std::ofstream csv(out / "sweep.csv.partial");
-    csv << "parameter,value,case_dir,status,replicas";
+    csv << "parameter,value,with,case_dir,status,replicas";
     for (const Column& c : columns()) csv << "," << c.name << "," << c.name << "_se";
     csv << "\n";
     for (const SweepCase& k : r.cases) {
       std::string status = k.status;
       for (char& ch : status)
         if (ch == ',' || ch == '\n') ch = ';';
-      csv << k.key << "," << csv_number(k.value) << "," << k.dir << "," << status << ","
+      csv << k.key << "," << csv_number(k.value) << "," << with_text(k.with) << "," << k.dir << "," << status << ","
           << (k.status == "complete" ? k.constants.replicas : 0);
       for (const Column& c : columns()) {
         const FitValue v = k.status == "complete" ? c.get(k.constants) : FitValue{};
@@ -171,7 +217,10 @@ void write_tables(const fs::path& out, const std::string& base_name, const Sweep
     for (size_t i = 0; i < r.cases.size(); ++i) {
       const SweepCase& k = r.cases[i];
       j << (i ? ",\n" : "\n") << "    {\"parameter\": " << json_string(k.key) << ", \"value\": " << json_number(k.value)
-        << ", \"dir\": " << json_string(k.dir) << ", \"status\": " << json_string(k.status);
+        << ", \"with\": {";
+      for (size_t w = 0; w < k.with.size(); ++w)
+        j << (w ? ", " : "") << json_string(k.with[w].key) << ": " << json_number(k.with[w].value);
+      j << "}, \"dir\": " << json_string(k.dir) << ", \"status\": " << json_string(k.status);
       if (k.status == "complete") {
         j << ", \"replicas\": " << k.constants.replicas;
         for (const Column& c : columns()) {
@@ -200,12 +249,13 @@ void write_tables(const fs::path& out, const std::string& base_name, const Sweep
     md << "# Parametric sweep about " << base_name << "\n\n"
        << "kdem " << kVersion << " (" << kGitHash << "). Dimensionless constants (hopper-study.md §1, §6), "
        << "mean +- standard error over replicas (m, m_s, tau) or the fit's standard error.\n\n"
-       << "| parameter | value | status | replicas | m | m_s | tau | a | F | mu_e | K | alpha | K static | C_m |\n"
-       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       << "| parameter | value | with | status | replicas | m | m_s | tau | a | F | mu_e | K | alpha | K static | C_m |\n"
+       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const SweepCase& k : r.cases) {
       const bool ok = k.status == "complete";
       const AnalyzeResult& c = k.constants;
-      md << "| " << k.key << " | " << csv_number(k.value) << " | " << k.status << " | " << (ok ? c.replicas : 0);
+      md << "| " << k.key << " | " << csv_number(k.value) << " | " << with_text(k.with) << " | " << k.status << " | "
+         << (ok ? c.replicas : 0);
       if (ok)
         md << " | " << pm(fv(c.m_dot.mean, c.m_dot.se)) << " | " << pm(fv(c.m_s.mean, c.m_s.se)) << " | "
            << pm(fv(c.tau.mean, c.tau.se)) << " | " << pm(c.a) << " | " << pm(c.F) << " | " << pm(c.mu_e) << " | "
@@ -229,18 +279,22 @@ std::vector<SweepCasePlan> plan_hopper_sweep(const std::string& base_text, const
   if (vary.empty()) throw ConfigError("config error: kdem sweep: give at least one --vary table.key=v1,v2,...");
   std::vector<SweepCasePlan> plan;
   for (const SweepParameter& p : vary)
-    for (double v : p.values) {
-      SweepCasePlan k{p.key, v, config_with_value(base_text, base_name, p.key, v), {}};
-      const std::string name = base_name + " with " + case_name(p.key, v);
+    for (size_t i = 0; i < p.values.size(); ++i) {
+      SweepCasePlan k{p.key, p.values[i], {}, {}, {}};
+      for (const SweepKey& w : p.with) k.with.push_back({w.key, w.values.at(i)});
+      const std::string id = case_name(k.key, k.value, k.with);
+      const std::string name = base_name + " with " + id;
+      k.text = config_with_value(base_text, base_name, k.key, k.value);
+      for (const SweepSetting& w : k.with) k.text = config_with_value(k.text, name, w.key, w.value);
       if (config_scene_kind(k.text, name) != "hopper")
         throw ConfigError("config error: kdem sweep: " + base_name + " is not a hopper config (scene = \"hopper\")");
       try {
         k.config = parse_hopper_config(k.text, name);
       } catch (const ConfigError& e) {
-        throw ConfigError(std::string(e.what()) + " (in the sweep's case " + case_name(p.key, v) + ")");
+        throw ConfigError(std::string(e.what()) + " (in the sweep's case " + id + ")");
       }
       for (const std::string& w : k.config.warnings)
-        std::fprintf(stderr, "warning: case %s: %s\n", case_name(p.key, v).c_str(), w.c_str());
+        std::fprintf(stderr, "warning: case %s: %s\n", id.c_str(), w.c_str());
       plan.push_back(std::move(k));
     }
   return plan;
@@ -259,8 +313,9 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
   std::map<std::string, std::string> dir_of_config;  // identical configs run once
   std::vector<bool> first_with_config;
   for (const Planned& k : plan) {
-    auto [it, fresh] = dir_of_config.emplace(k.config.resolved_toml, (out / "cases" / case_name(k.key, k.value)).string());
-    result.cases.push_back({k.key, k.value, it->second, "not run", {}});
+    auto [it, fresh] =
+        dir_of_config.emplace(k.config.resolved_toml, (out / "cases" / case_name(k.key, k.value, k.with)).string());
+    result.cases.push_back({k.key, k.value, k.with, it->second, "not run", {}});
     first_with_config.push_back(fresh);
     // A folder from an earlier sweep must hold this case's config: resumed or reused, it would
     // otherwise mix two studies.
@@ -284,12 +339,12 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
       continue;
     }
     if (o.progress)
-      std::fprintf(stderr, "kdem sweep: case %zu of %zu: %s = %g in %s\n", i + 1, plan.size(), k.key.c_str(), k.value,
-                   sc.dir.c_str());
+      std::fprintf(stderr, "kdem sweep: case %zu of %zu: %s in %s\n", i + 1, plan.size(),
+                   case_name(k.key, k.value, k.with).c_str(), sc.dir.c_str());
     try {
       fs::create_directories(sc.dir);
-      std::ofstream(fs::path(sc.dir) / "config.toml") << "# " << base_name << " with " << case_name(k.key, k.value)
-                                                      << " (kdem sweep)\n" << k.text;
+      std::ofstream(fs::path(sc.dir) / "config.toml")
+          << "# " << base_name << " with " << case_name(k.key, k.value, k.with) << " (kdem sweep)\n" << k.text;
       if (run_case(k.config, sc.dir, o.progress)) {
         sc.status = "interrupted";
         result.interrupted = true;

@@ -13,12 +13,26 @@
 namespace kdem {
 
 // "table.key=v1,v2,..." (values in the config's units, e.g. hopper.orifice_width=0.6,0.8,1.0).
-struct SweepParameter {
+struct SweepKey {
   std::string key;
   std::vector<double> values;
 };
+
+// One parameter of the sweep (one --vary): `key` over `values`, and the keys that move with it in
+// lockstep (--with after it): its i-th case sets each of them to their i-th value. That is how the
+// study's cases that change two inputs at once are written: theta_w with D = 2 r0 sin theta_w
+// (r0 held), d_p with b = 10 d_p, or the orifice with a bed that deepens with it.
+struct SweepParameter {
+  std::string key;
+  std::vector<double> values;
+  std::vector<SweepKey> with;
+};
 // Throws ConfigError naming the argument when it is not of that form or a value is not a number.
 SweepParameter parse_sweep_parameter(const std::string& argument);
+// Adds `argument` ("table.key=w1,w2,...", one value per value of the parameter) as a key varied
+// with `parameter`. Throws ConfigError naming the argument when it is malformed, when its count
+// of values differs from the parameter's, or when its key is already one of the parameter's.
+void add_co_varied_key(SweepParameter& parameter, const std::string& argument);
 
 struct SweepOptions {
   std::string out_dir = "kdem-out/sweep";
@@ -26,9 +40,16 @@ struct SweepOptions {
   bool reports = true;  // each case's report (figures and report.md), and the sweep's figures (scripts/sweep-report)
 };
 
+// A key set to a value in a case (the parameter's own, or one varied with it).
+struct SweepSetting {
+  std::string key;
+  double value = 0.0;
+};
+
 struct SweepCase {
   std::string key;
   double value = 0.0;
+  std::vector<SweepSetting> with;  // the keys varied with `key`, at their values in this case
   std::string dir;     // the case's folder (shared by cases whose configs are identical)
   std::string status;  // "complete", "interrupted", "not run" or "failed: <why>"
   AnalyzeResult constants;  // when complete
@@ -38,16 +59,18 @@ struct SweepResult {
   std::vector<SweepCase> cases;
   bool interrupted = false;
   int failed = 0;
-  // Over the complete cases of hopper.orifice_width, when 3 or more: with each case's G, and the
-  // plain Beverloo law (G = 1).
+  // Over the complete cases of the parameter hopper.orifice_width (whatever is varied with it),
+  // when 3 or more: with each case's G, and the plain Beverloo law (G = 1).
   bool beverloo_fitted = false;
   BeverlooFit beverloo, beverloo_plain;
 };
 
-// One case: the base config with `key` set to `value`, as text and as validated.
+// One case: the base config with `key` set to `value` (and the keys varied with it set to
+// theirs), as text and as validated.
 struct SweepCasePlan {
   std::string key;
   double value = 0.0;
+  std::vector<SweepSetting> with;
   std::string text;
   HopperConfig config;
 };

@@ -3,7 +3,8 @@
 # case that repeats another's config once, tabulates the constants (sweep.csv, sweep.json, sweep.md)
 # with the Beverloo fit over three orifice widths, reuses complete cases when run again, and a case
 # equals an ordinary `kdem run` of its config.toml; another [analysis] range reuses the runs and
-# analyses them anew, another base config is refused. A malformed --vary is refused with exit 2.
+# analyses them anew, another base config is refused. A --with moves with the --vary before it; a
+# malformed --vary, or a --with without its --vary or with another count of values, is refused with exit 2.
 # Usage: hopper_sweep.sh KDEM CONFIG WORKDIR
 set -euo pipefail
 kdem=$1 config=$2 work=$3
@@ -16,9 +17,22 @@ rc=$?
 set -e
 [ "$rc" = 2 ] || { echo "malformed --vary: exit $rc, expected 2"; exit 1; }
 grep -q "hopper.orifice_width=0.6,x" "$work/bad.err" || { echo "the message does not quote the argument"; cat "$work/bad.err"; exit 1; }
+# A --with belongs to the --vary before it: one before any --vary, or with another count of values
+# than its --vary, is refused before anything runs.
+for bad in "--with run.seed=7 --vary hopper.wall_mu=0.5" "--vary hopper.orifice_width=0.7,0.8 --with run.seed=7"; do
+  set +e
+  # shellcheck disable=SC2086
+  "$kdem" sweep "$config" $bad --out "$work/bad" 2> "$work/bad.err"
+  rc=$?
+  set -e
+  [ "$rc" = 2 ] && grep -q -- "--with 'run.seed=7'" "$work/bad.err" || { echo "$bad: exit $rc"; cat "$work/bad.err"; exit 1; }
+done
+[ ! -e "$work/bad/cases" ] || { echo "a refused sweep made case folders"; exit 1; }
 
-sweep=("$kdem" sweep "$config" --vary hopper.orifice_width=0.6,0.7,0.8 --vary hopper.wall_mu=0.5 --out "$work/s"
-       --no-report --quiet --threads 2)
+# The --with attaches to the second --vary (one value; with the first's three it would be refused),
+# and leaves it the base config, so it shares the base case's folder.
+sweep=("$kdem" sweep "$config" --vary hopper.orifice_width=0.6,0.7,0.8 --vary hopper.wall_mu=0.5 --with run.seed=7
+       --out "$work/s" --no-report --quiet --threads 2)
 "${sweep[@]}"
 base_case="$work/s/cases/hopper.orifice_width=0.8"
 before=$(stat -c %Y "$base_case/config.resolved.toml")  # written when a study starts
@@ -47,6 +61,7 @@ assert [(r["parameter"], float(r["value"])) for r in rows] == [
     ("hopper.orifice_width", 0.6), ("hopper.orifice_width", 0.7), ("hopper.orifice_width", 0.8),
     ("hopper.wall_mu", 0.5)], rows
 assert all(r["status"] == "complete" for r in rows), [r["status"] for r in rows]
+assert [r["with"] for r in rows] == ["", "", "", "run.seed=7"], [r["with"] for r in rows]
 # wall_mu = 0.5 is the base config, as orifice_width = 0.8 is: one run, one folder.
 assert rows[3]["case_dir"] == rows[2]["case_dir"] and rows[3]["m_dot"] == rows[2]["m_dot"], rows
 assert sorted(os.listdir(os.path.join(w, "s", "cases"))) == [
@@ -62,6 +77,7 @@ case = json.load(open(os.path.join(rows[1]["case_dir"], "summary.json")))
 assert alone["m_dot_dimless"] == case["m_dot_dimless"], (alone["m_dot_dimless"], case["m_dot_dimless"])
 s = json.load(open(os.path.join(w, "s", "sweep.json")))
 assert s["complete"] is True and len(s["cases"]) == 4, s
+assert s["cases"][3]["with"] == {"run.seed": 7} and s["cases"][0]["with"] == {}, s["cases"]
 b = s["beverloo_plain"]
 assert b["points"] == 3 and b["C"] is not None and b["C"] > 0 and b["k"] is not None, b
 # The plain fit's line goes through the three points within their errors: D in d_p, m dimensionless.
@@ -70,7 +86,7 @@ for r in rows[:3]:
     pred = b["C"] * (D - b["k"]) ** 1.5
     assert abs(pred - mm) < 5 * se + 1e-9, (D, mm, se, pred)
 md = open(os.path.join(w, "s", "sweep.md")).read()
-assert "Beverloo fit" in md and "| hopper.wall_mu | 0.5 | complete |" in md, md
+assert "Beverloo fit" in md and "| hopper.wall_mu | 0.5 | run.seed=7 | complete |" in md, md
 print("kdem sweep: cases, shared folder, reuse, tables and the Beverloo fit ok")
 PY
 # Another [analysis] range only: the runs are reused and analysed anew with it.
