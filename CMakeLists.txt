@@ -100,6 +100,7 @@ add_library(kdem_core
   src/kdem/hopper_protocol.cpp
   src/kdem/replica_checkpoint.cpp
   src/kdem/hopper_study.cpp
+  src/kdem/child_processes.cpp
   src/kdem/hopper_sweep.cpp
   src/kdem/interrupt.cpp
   src/kdem/polar_fields.cpp

@@ -1,15 +1,18 @@
 // kdem: the command-line entry point. Exit status: 0 success, 2 bad input, 1 failed run, 130 interrupted
 // (Ctrl-C; the output is still valid and marked incomplete).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "kdem/config_error.hpp"
 #include "kdem/hopper_analysis.hpp"
 #include "kdem/hopper_config.hpp"
 #include "kdem/hopper_study.hpp"
+#include "kdem/child_processes.hpp"
 #include "kdem/hopper_sweep.hpp"
 #include "kdem/kokkos_session.hpp"
 #include "kdem/runner.hpp"
@@ -62,9 +65,15 @@ int main(int argc, char** argv) {
                         "(e.g. --vary hopper.wall_angle=10,20 --with hopper.orifice_width=0.54,1.06)")
           ->take_all();
   sweep->add_option("--out", sweep_out, "Output directory: cases/<key>=<value>/ and sweep.csv, sweep.json, sweep.md");
-  sweep->add_option("--threads", threads, "Threads for the OpenMP backend (default: all)")->check(CLI::Range(1, 4096));
+  sweep->add_option("--threads", threads, "Threads for the OpenMP backend (default: all; with --jobs, per case)")
+      ->check(CLI::Range(1, 4096));
   sweep->add_flag("--quiet", quiet, "No progress lines");
   sweep->add_flag("--no-report", sweep_no_report, "Skip each case's figures and report.md");
+  int sweep_jobs = 1;
+  sweep->add_option("--jobs", sweep_jobs,
+                    "Cases run side by side, each a child `kdem run` with --threads threads (default: all cores / "
+                    "jobs), its output in the case's run.log; the same results as one after another")
+      ->check(CLI::Range(1, 4096));
 
   try {
     app.parse(argc, argv);
@@ -114,12 +123,19 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s\n", e.what());
       return 2;
     }
-    kdem::KokkosSession kokkos(threads);
+    // Side by side, this process only analyses: one thread, so the cases' threads have the cores.
+    kdem::KokkosSession kokkos(sweep_jobs > 1 ? 1 : threads);
     try {
       kdem::SweepOptions o;
       o.out_dir = sweep_out;
       o.progress = !quiet;
       o.reports = !sweep_no_report;
+      o.jobs = sweep_jobs;
+      if (sweep_jobs > 1) {
+        o.kdem_executable = kdem::own_executable_path();
+        const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+        o.threads_per_job = threads > 0 ? threads : std::max(1, cores / sweep_jobs);
+      }
       const kdem::SweepResult r = kdem::run_hopper_sweep(plan, sweep_config, o);
       int complete = 0;
       for (const kdem::SweepCase& c : r.cases) complete += c.status == "complete";

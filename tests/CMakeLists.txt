@@ -30,6 +30,7 @@ add_executable(kdem_tests
   test_engine_features.cpp
   test_run_resume.cpp
   test_hopper_sweep.cpp
+  test_child_processes.cpp
   test_engine_state.cpp
   test_lammps_hopper_parity.cpp
   test_stability.cpp)

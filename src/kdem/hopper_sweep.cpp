@@ -9,8 +9,10 @@
 #include <map>
 #include <sstream>
 
+#include "kdem/child_processes.hpp"
 #include "kdem/config_error.hpp"
 #include "kdem/config_patch.hpp"
+#include "kdem/h5_output.hpp"
 #include "kdem/hopper_config.hpp"
 #include "kdem/hopper_protocol.hpp"
 #include "kdem/hopper_study.hpp"
@@ -127,17 +129,82 @@ bool same_simulation(const std::string& a, const std::string& b) {
          config_without_table(b, "config.resolved.toml", "analysis");
 }
 
+// Whether the folder holds a finished study: hopper.h5's root says complete = 1. (Not a search of
+// summary.json for "complete": true, which an interrupted study's finished replicas also carry.)
+bool holds_complete_run(const fs::path& dir) {
+  if (!fs::exists(dir / "config.resolved.toml") || !fs::exists(dir / "hopper.h5")) return false;
+  try {
+    const H5Output h5((dir / "hopper.h5").string(), H5Mode::read);
+    return h5.attribute_long("/", "complete") == 1;
+  } catch (const std::exception&) {  // a file left unreadable by a crash: not complete
+    return false;
+  }
+}
+
+bool holds_checkpoint(const fs::path& dir) {
+  return fs::exists(dir / ".hopper.checkpoint.h5") || fs::exists(dir / ".hopper.state.h5");
+}
+
 // Runs the case's study unless its folder already holds a complete run of this config; resumes
 // from a checkpoint when there is one. Returns the study's interrupted flag.
 bool run_case(const HopperConfig& config, const fs::path& dir, bool progress) {
-  if (fs::exists(dir / "config.resolved.toml") &&
-      file_text(dir / "summary.json").find("\"complete\": true") != std::string::npos)
-    return false;
+  if (holds_complete_run(dir)) return false;
   StudyOptions o;
   o.out_dir = dir.string();
   o.progress = progress;
-  o.resume = fs::exists(dir / ".hopper.checkpoint.h5") || fs::exists(dir / ".hopper.state.h5");
+  o.resume = holds_checkpoint(dir);
   return run_hopper_study(config, o).interrupted;
+}
+
+// How a case's run ended when it ran as a child process: "" (complete), "interrupted", "not run"
+// (an interrupt came first), or "failed: <why>".
+using RunEnd = std::string;
+
+// The cases `to_run` (indices into plan) as child `kdem run`s, options.jobs at a time.
+std::map<size_t, RunEnd> run_cases_side_by_side(const std::vector<SweepCasePlan>& plan,
+                                                const std::vector<SweepCase>& cases, const std::vector<size_t>& to_run,
+                                                const SweepOptions& o) {
+  std::map<size_t, RunEnd> end;
+  std::vector<ChildCommand> commands;
+  std::vector<size_t> which;
+  for (size_t i : to_run) {
+    const fs::path dir(cases[i].dir);
+    if (holds_complete_run(dir)) {
+      end[i] = "";
+      continue;
+    }
+    ChildCommand c;
+    c.argv = {o.kdem_executable, "run", (dir / "config.toml").string(), "--out", dir.string(), "--quiet",
+              "--threads", std::to_string(o.threads_per_job)};
+    if (holds_checkpoint(dir)) c.argv.push_back("--resume");
+    c.log_path = (dir / "run.log").string();
+    commands.push_back(std::move(c));
+    which.push_back(i);
+  }
+  if (o.progress)
+    std::fprintf(stderr, "kdem sweep: %zu of %zu cases to run, %d at a time, %d thread%s each\n", commands.size(),
+                 to_run.size(), o.jobs, o.threads_per_job, o.threads_per_job == 1 ? "" : "s");
+  const auto name = [&](size_t c) { return case_name(plan[which[c]].key, plan[which[c]].value, plan[which[c]].with); };
+  const auto started = [&](size_t c) {
+    if (o.progress)
+      std::fprintf(stderr, "kdem sweep: started %s (log: %s)\n", name(c).c_str(), commands[c].log_path.c_str());
+  };
+  const auto exited = [&](size_t c, const ChildOutcome& r) {
+    if (o.progress)
+      std::fprintf(stderr, "kdem sweep: %s ended after %.0f s, exit status %d: %s\n", name(c).c_str(), r.seconds,
+                   r.exit_code, r.last_line.c_str());
+  };
+  const std::vector<ChildOutcome> outcomes = run_child_processes(commands, o.jobs, started, exited);
+  for (size_t c = 0; c < commands.size(); ++c) {
+    const ChildOutcome& r = outcomes[c];
+    const size_t i = which[c];
+    if (!r.started) end[i] = "not run";
+    else if (r.exit_code == 130) end[i] = "interrupted";
+    else if (r.exit_code == 0) end[i] = "";
+    else end[i] = "failed: " + (r.last_line.empty() ? "kdem run exited with status " + std::to_string(r.exit_code)
+                                                    : r.last_line);
+  }
+  return end;
 }
 
 struct Column {
@@ -324,6 +391,25 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
       throw ConfigError("config error: kdem sweep: '" + it->second +
                         "' holds a run of another configuration (the base config changed?); choose another --out");
   }
+  // Each case's folder and config.toml, before any case runs.
+  for (size_t i = 0; i < plan.size(); ++i) {
+    if (!first_with_config[i]) continue;
+    const Planned& k = plan[i];
+    fs::create_directories(result.cases[i].dir, ec);
+    if (ec) throw ConfigError("config error: --out = '" + o.out_dir + "': cannot create " + result.cases[i].dir);
+    std::ofstream(fs::path(result.cases[i].dir) / "config.toml")
+        << "# " << base_name << " with " << case_name(k.key, k.value, k.with) << " (kdem sweep)\n" << k.text;
+  }
+  // Side by side: every case's run first (as child processes), then the analyses in order.
+  std::map<size_t, RunEnd> ran;
+  if (o.jobs > 1) {
+    if (o.kdem_executable.empty()) throw std::logic_error("run_hopper_sweep: jobs > 1 needs kdem_executable");
+    std::vector<size_t> to_run;
+    for (size_t i = 0; i < plan.size(); ++i)
+      if (first_with_config[i]) to_run.push_back(i);
+    ran = run_cases_side_by_side(plan, result.cases, to_run, o);
+    result.interrupted = result.interrupted || interrupt_requested();
+  }
   for (size_t i = 0; i < plan.size(); ++i) {
     SweepCase& sc = result.cases[i];
     const Planned& k = plan[i];
@@ -334,18 +420,27 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
       sc.constants = same.constants;
       continue;
     }
-    if (result.interrupted || interrupt_requested()) {
+    if (o.jobs > 1) {
+      const RunEnd& end = ran.at(i);
+      if (end == "interrupted" || end == "not run") {  // the runs that did complete are still analysed
+        sc.status = end;
+        result.interrupted = true;
+        continue;
+      }
+      if (!end.empty()) {
+        sc.status = end;
+        ++result.failed;
+        continue;
+      }
+    } else if (result.interrupted || interrupt_requested()) {
       result.interrupted = true;
       continue;
     }
-    if (o.progress)
+    if (o.progress && o.jobs <= 1)
       std::fprintf(stderr, "kdem sweep: case %zu of %zu: %s in %s\n", i + 1, plan.size(),
                    case_name(k.key, k.value, k.with).c_str(), sc.dir.c_str());
     try {
-      fs::create_directories(sc.dir);
-      std::ofstream(fs::path(sc.dir) / "config.toml")
-          << "# " << base_name << " with " << case_name(k.key, k.value, k.with) << " (kdem sweep)\n" << k.text;
-      if (run_case(k.config, sc.dir, o.progress)) {
+      if (o.jobs <= 1 && run_case(k.config, sc.dir, o.progress)) {
         sc.status = "interrupted";
         result.interrupted = true;
         continue;

@@ -38,6 +38,11 @@ struct SweepOptions {
   std::string out_dir = "kdem-out/sweep";
   bool progress = true;
   bool reports = true;  // each case's report (figures and report.md), and the sweep's figures (scripts/sweep-report)
+  // jobs > 1: that many cases run side by side, each as `kdem_executable run CASE/config.toml
+  // --threads threads_per_job` (its output in CASE/run.log); the same bits as one after another.
+  int jobs = 1;
+  int threads_per_job = 1;
+  std::string kdem_executable;
 };
 
 // A key set to a value in a case (the parameter's own, or one varied with it).

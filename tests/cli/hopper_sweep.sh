@@ -5,6 +5,8 @@
 # equals an ordinary `kdem run` of its config.toml; another [analysis] range reuses the runs and
 # analyses them anew, another base config is refused. A --with moves with the --vary before it; a
 # malformed --vary, or a --with without its --vary or with another count of values, is refused with exit 2.
+# With --jobs 2 the cases run side by side as child processes: the same results, a failing case
+# recorded, SIGTERM stops the children at a checkpoint (exit 130) and the same command resumes them.
 # Usage: hopper_sweep.sh KDEM CONFIG WORKDIR
 set -euo pipefail
 kdem=$1 config=$2 work=$3
@@ -95,3 +97,42 @@ sed 's/^bulk_hi = 4.0/bulk_hi = 2.5/' "$config" > "$work/rebulk.toml"
 [ "$(stat -c %Y "$base_case/config.resolved.toml")" = "$before" ] || { echo "a new bulk range ran the case again"; exit 1; }
 grep -q '"bulk_hi": 2.5' "$base_case/summary.json" || { echo "the case was not analysed with the new range"; exit 1; }
 echo "kdem sweep: another bulk range reuses the runs and analyses them anew: ok"
+
+# Side by side (--jobs 2, one thread each): a run interrupted with SIGTERM exits 130 and leaves the
+# cases resumable; the same command finishes them with the sequential sweep's results, and a case
+# whose settle cannot finish in time is recorded as failed with its message (exit 1).
+jobs=("$kdem" sweep "$config" --vary hopper.orifice_width=0.6,0.7 --vary protocol.settle_max_time=0.05
+      --out "$work/j" --no-report --quiet --jobs 2 --threads 1)
+"${jobs[@]}" 2> "$work/j.err" &
+parent=$!
+for _ in $(seq 300); do  # until a case has checkpointed a replica
+  n=$( (ls "$work"/j/cases/*/.hopper.checkpoint.h5 "$work"/j/cases/*/.hopper.state.h5 2> /dev/null || true) | wc -l)
+  [ "$n" -ge 1 ] && break
+  sleep 0.1
+done
+kill -TERM "$parent"
+set +e
+wait "$parent"
+rc=$?
+set -e
+[ "$rc" = 130 ] || { echo "--jobs 2 after SIGTERM: exit $rc, expected 130"; cat "$work/j.err"; exit 1; }
+pgrep -f "$work/j/cases" > /dev/null && { echo "a case's process outlived the sweep"; exit 1; }
+set +e
+"${jobs[@]}" 2> "$work/j2.err"
+rc=$?
+set -e
+[ "$rc" = 1 ] || { echo "--jobs 2 resumed: exit $rc, expected 1 (one case fails)"; cat "$work/j2.err"; exit 1; }
+"$py" - "$work" <<'PY'
+import csv, json, os, sys
+w = sys.argv[1]
+rows = list(csv.DictReader(open(os.path.join(w, "j", "sweep.csv"))))
+assert [r["status"] for r in rows[:2]] == ["complete", "complete"], [r["status"] for r in rows]
+for r in rows[:2]:  # bitwise the sequential sweep's, though interrupted and resumed at one thread
+    seq = json.load(open(os.path.join(w, "s", "cases", "hopper.orifice_width=" + r["value"], "summary.json")))
+    assert int(r["replicas"]) == 2, r
+    got = [float(r[k]) for k in ("m_dot", "m_dot_se", "m_s", "tau")]
+    want = [seq[k] for k in ("m_dot_dimless", "m_dot_dimless_se", "m_s_fit_dimless", "tau_fit_dimless")]
+    assert got == want, (r["value"], got, want)
+assert rows[2]["status"].startswith("failed: ") and "settle" in rows[2]["status"], rows[2]
+print("kdem sweep --jobs 2: interrupted, resumed, the sequential results, a failed case recorded: ok")
+PY

@@ -1,0 +1,128 @@
+#include "kdem/child_processes.hpp"
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <stdexcept>
+#include <thread>
+
+#include "kdem/interrupt.hpp"
+
+extern char** environ;
+
+namespace kdem {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string last_nonempty_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    // A progress line ends in '\r' redraws; keep what follows the last one.
+    const size_t cr = line.find_last_of('\r');
+    if (cr != std::string::npos) line = line.substr(cr + 1);
+    if (line.find_first_not_of(" \t") != std::string::npos) last = line;
+  }
+  return last;
+}
+
+// The environment of a child: this one's, with OMP_PROC_BIND=false.
+std::vector<std::string> child_environment() {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e)
+    if (std::strncmp(*e, "OMP_PROC_BIND=", 14) != 0) env.emplace_back(*e);
+  env.emplace_back("OMP_PROC_BIND=false");
+  return env;
+}
+
+pid_t start_child(const ChildCommand& c, std::vector<std::string>& env) {
+  if (c.argv.empty()) throw std::runtime_error("run_child_processes: a command without argv");
+  // Everything the child needs is built before fork: between fork and exec only async-signal-safe calls.
+  std::vector<char*> argv, envp;
+  for (const std::string& a : c.argv) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  for (std::string& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const int log = ::open(c.log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (log < 0) throw std::runtime_error("cannot open the log " + c.log_path + ": " + std::strerror(errno));
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(log);
+    throw std::runtime_error(std::string("cannot start a child process: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    ::dup2(log, STDOUT_FILENO);
+    ::dup2(log, STDERR_FILENO);
+    ::execve(argv[0], argv.data(), envp.data());
+    const char msg[] = "run_child_processes: exec failed\n";
+    [[maybe_unused]] const ssize_t w = ::write(STDERR_FILENO, msg, sizeof msg - 1);
+    ::_exit(127);
+  }
+  ::close(log);
+  return pid;
+}
+
+}  // namespace
+
+std::vector<ChildOutcome> run_child_processes(const std::vector<ChildCommand>& commands, int at_once,
+                                              const std::function<void(size_t)>& on_start,
+                                              const std::function<void(size_t, const ChildOutcome&)>& on_exit) {
+  if (at_once < 1) at_once = 1;
+  std::vector<ChildOutcome> out(commands.size());
+  std::vector<std::string> env = child_environment();
+  std::map<pid_t, std::pair<size_t, Clock::time_point>> running;
+  size_t next = 0;
+  bool stopping = false;
+  while (true) {
+    if (!stopping && interrupt_requested()) {
+      stopping = true;
+      for (const auto& r : running) ::kill(r.first, SIGTERM);
+    }
+    while (!stopping && next < commands.size() && static_cast<int>(running.size()) < at_once) {
+      const pid_t pid = start_child(commands[next], env);
+      out[next].started = true;
+      running[pid] = {next, Clock::now()};
+      if (on_start) on_start(next);
+      ++next;
+    }
+    if (running.empty()) break;
+    // Only our own children are waited for (never -1: a caller's other children are its own).
+    int status = 0;
+    pid_t done = 0;
+    for (const auto& r : running)
+      if (::waitpid(r.first, &status, WNOHANG) == r.first) {
+        done = r.first;
+        break;
+      }
+    if (done == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      continue;
+    }
+    const auto [index, started] = running[done];
+    running.erase(done);
+    ChildOutcome& o = out[index];
+    o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+    o.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+    o.last_line = last_nonempty_line(commands[index].log_path);
+    if (on_exit) on_exit(index, o);
+  }
+  return out;
+}
+
+std::string own_executable_path() {
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find this program's path (/proc/self/exe): " + ec.message());
+  return p.string();
+}
+
+}  // namespace kdem
