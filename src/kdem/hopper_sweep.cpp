@@ -145,6 +145,18 @@ bool holds_checkpoint(const fs::path& dir) {
   return fs::exists(dir / ".hopper.checkpoint.h5") || fs::exists(dir / ".hopper.state.h5");
 }
 
+// Every replica's warnings in the folder's hopper.h5, in replica order.
+std::vector<std::string> replica_warnings(const fs::path& dir) {
+  std::vector<std::string> all;
+  const H5Output h5((dir / "hopper.h5").string(), H5Mode::read);
+  for (const std::string& name : h5.children("/replicas")) {
+    const std::string g = "/replicas/" + name + "/warnings";
+    if (!h5.exists(g)) continue;
+    for (const std::string& w : h5.read_strings(g)) all.push_back(w);
+  }
+  return all;
+}
+
 // Runs the case's study unless its folder already holds a complete run of this config; resumes
 // from a checkpoint when there is one. Returns the study's interrupted flag.
 bool run_case(const HopperConfig& config, const fs::path& dir, bool progress) {
@@ -251,7 +263,7 @@ std::string csv_number(double v) {
 void write_tables(const fs::path& out, const std::string& base_name, const SweepResult& r) {
   {
     std::ofstream csv(out / "sweep.csv.partial");
-    csv << "parameter,value,with,case_dir,status,replicas";
+    csv << "parameter,value,with,case_dir,status,warnings,replicas";
     for (const Column& c : columns()) csv << "," << c.name << "," << c.name << "_se";
     csv << "\n";
     for (const SweepCase& k : r.cases) {
@@ -259,6 +271,7 @@ void write_tables(const fs::path& out, const std::string& base_name, const Sweep
       for (char& ch : status)
         if (ch == ',' || ch == '\n') ch = ';';
       csv << k.key << "," << csv_number(k.value) << "," << with_text(k.with) << "," << k.dir << "," << status << ","
+          << k.warnings.size() << ","
           << (k.status == "complete" ? k.constants.replicas : 0);
       for (const Column& c : columns()) {
         const FitValue v = k.status == "complete" ? c.get(k.constants) : FitValue{};
@@ -287,7 +300,9 @@ void write_tables(const fs::path& out, const std::string& base_name, const Sweep
         << ", \"with\": {";
       for (size_t w = 0; w < k.with.size(); ++w)
         j << (w ? ", " : "") << json_string(k.with[w].key) << ": " << json_number(k.with[w].value);
-      j << "}, \"dir\": " << json_string(k.dir) << ", \"status\": " << json_string(k.status);
+      j << "}, \"dir\": " << json_string(k.dir) << ", \"status\": " << json_string(k.status) << ", \"warnings\": [";
+      for (size_t w = 0; w < k.warnings.size(); ++w) j << (w ? ", " : "") << json_string(k.warnings[w]);
+      j << "]";
       if (k.status == "complete") {
         j << ", \"replicas\": " << k.constants.replicas;
         for (const Column& c : columns()) {
@@ -316,19 +331,32 @@ void write_tables(const fs::path& out, const std::string& base_name, const Sweep
     md << "# Parametric sweep about " << base_name << "\n\n"
        << "kdem " << kVersion << " (" << kGitHash << "). Dimensionless constants (hopper-study.md §1, §6), "
        << "mean +- standard error over replicas (m, m_s, tau) or the fit's standard error.\n\n"
-       << "| parameter | value | with | status | replicas | m | m_s | tau | a | F | mu_e | K | alpha | K static | C_m |\n"
-       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       << "| parameter | value | with | status | warnings | replicas | m | m_s | tau | a | F | mu_e | K | alpha | K static "
+          "| C_m |\n"
+       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const SweepCase& k : r.cases) {
       const bool ok = k.status == "complete";
       const AnalyzeResult& c = k.constants;
       md << "| " << k.key << " | " << csv_number(k.value) << " | " << with_text(k.with) << " | " << k.status << " | "
-         << (ok ? c.replicas : 0);
+         << k.warnings.size() << " | " << (ok ? c.replicas : 0);
       if (ok)
         md << " | " << pm(fv(c.m_dot.mean, c.m_dot.se)) << " | " << pm(fv(c.m_s.mean, c.m_s.se)) << " | "
            << pm(fv(c.tau.mean, c.tau.se)) << " | " << pm(c.a) << " | " << pm(c.F) << " | " << pm(c.mu_e) << " | "
            << pm(c.K) << " | " << pm(c.alpha) << " | " << pm(c.K_static) << " | " << pm(fv(c.C_m, NAN)) << " |\n";
       else
         md << " | - | - | - | - | - | - | - | - | - | - |\n";
+    }
+    // Each case's warnings once, under the table: a case that ran with one (a shaping estimate too
+    // low left its bed shallower than r_d) is not quite the case its config describes.
+    std::map<std::string, bool> listed;
+    bool heading = false;
+    for (const SweepCase& k : r.cases) {
+      if (k.warnings.empty() || listed[k.dir]) continue;
+      listed[k.dir] = true;
+      if (!heading) md << "\nWarnings of the runs (each case's replicas, hopper.h5):\n\n";
+      heading = true;
+      md << "- " << case_name(k.key, k.value, k.with) << ":\n";
+      for (const std::string& w : k.warnings) md << "  - " << w << "\n";
     }
     if (r.beverloo_fitted) {
       md << "\nBeverloo fit over the orifice widths, (m / G)^(2/3) = C^(2/3) (D - k): C = " << pm(r.beverloo.C)
@@ -418,6 +446,7 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
                                             [&](const SweepCase& c) { return c.dir == sc.dir; });
       sc.status = same.status;
       sc.constants = same.constants;
+      sc.warnings = same.warnings;
       continue;
     }
     if (o.jobs > 1) {
@@ -450,6 +479,7 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
       a.bulk_lo = k.config.bulk_lo;  // this sweep's range, whatever the folder's run was analysed with
       a.bulk_hi = k.config.bulk_hi;
       sc.constants = analyze_run((fs::path(sc.dir) / "hopper.h5").string(), a);
+      sc.warnings = replica_warnings(sc.dir);
       sc.status = "complete";
     } catch (const std::exception& e) {  // this case's (a phase missed its criterion, the fill did not fit, ...)
       sc.status = std::string("failed: ") + e.what();

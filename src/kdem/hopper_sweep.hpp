@@ -58,6 +58,7 @@ struct SweepCase {
   std::string dir;     // the case's folder (shared by cases whose configs are identical)
   std::string status;  // "complete", "interrupted", "not run" or "failed: <why>"
   AnalyzeResult constants;  // when complete
+  std::vector<std::string> warnings;  // the replicas' warnings (hopper.h5), e.g. a shaping estimate too low
 };
 
 struct SweepResult {

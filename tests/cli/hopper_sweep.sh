@@ -100,9 +100,10 @@ echo "kdem sweep: another bulk range reuses the runs and analyses them anew: ok"
 
 # Side by side (--jobs 2, one thread each): a run interrupted with SIGTERM exits 130 and leaves the
 # cases resumable; the same command finishes them with the sequential sweep's results, and a case
-# whose settle cannot finish in time is recorded as failed with its message (exit 1).
+# whose settle cannot finish in time is recorded as failed with its message (exit 1). A case whose
+# shaping estimate is too low completes with its replicas' warnings in the tables.
 jobs=("$kdem" sweep "$config" --vary hopper.orifice_width=0.6,0.7 --vary protocol.settle_max_time=0.05
-      --out "$work/j" --no-report --quiet --jobs 2 --threads 1)
+      --vary protocol.m_s_dimless=5 --out "$work/j" --no-report --quiet --jobs 2 --threads 1)
 "${jobs[@]}" 2> "$work/j.err" &
 parent=$!
 for _ in $(seq 300); do  # until a case has checkpointed a replica
@@ -134,5 +135,10 @@ for r in rows[:2]:  # bitwise the sequential sweep's, though interrupted and res
     want = [seq[k] for k in ("m_dot_dimless", "m_dot_dimless_se", "m_s_fit_dimless", "tau_fit_dimless")]
     assert got == want, (r["value"], got, want)
 assert rows[2]["status"].startswith("failed: ") and "settle" in rows[2]["status"], rows[2]
-print("kdem sweep --jobs 2: interrupted, resumed, the sequential results, a failed case recorded: ok")
+assert [int(r["warnings"]) for r in rows] == [0, 0, 0, 2], [r["warnings"] for r in rows]
+s = json.load(open(os.path.join(w, "j", "sweep.json")))
+assert all("too low" in x for x in s["cases"][3]["warnings"]) and s["cases"][0]["warnings"] == [], s["cases"][3]
+md = open(os.path.join(w, "j", "sweep.md")).read()
+assert "Warnings of the runs" in md and "- protocol.m_s_dimless=5:" in md, md
+print("kdem sweep --jobs 2: interrupted, resumed, the sequential results, a failed case and warnings recorded: ok")
 PY
