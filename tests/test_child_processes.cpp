@@ -40,9 +40,14 @@ TEST_CASE("children run at most N at a time, with their exit status and last lin
   c.push_back(shell("echo \"bind=$OMP_PROC_BIND\"", d / "log_env"));
   InterruptGuard guard;
   std::vector<size_t> started, exited;
+  ChildCallbacks on;
+  on.started = [&](size_t i) { started.push_back(i); };
+  on.exited = [&](size_t i, const ChildOutcome&) { exited.push_back(i); };
+  int reports = 0;
+  on.running = [&](size_t, const std::string&) { ++reports; };
+  on.report_every = 0.1;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<ChildOutcome> r = run_child_processes(
-      c, 2, [&](size_t i) { started.push_back(i); }, [&](size_t i, const ChildOutcome&) { exited.push_back(i); });
+  const std::vector<ChildOutcome> r = run_child_processes(c, 2, on);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   REQUIRE(r.size() == 6);
   for (int i = 0; i < 5; ++i) {
@@ -63,9 +68,10 @@ TEST_CASE("children run at most N at a time, with their exit status and last lin
   }
   CHECK(most == 2);
   CHECK(seconds >= 0.9);  // 5 children of 0.3 s, 2 at a time: 3 rounds
+  CHECK(reports > 0);     // the running ones were reported while they ran
   // A program that cannot be executed: status 127 and the reason in its log.
   const std::vector<ChildOutcome> bad =
-      run_child_processes({{{"/nonexistent/kdem"}, (d / "log_bad").string()}}, 1, {}, {});
+      run_child_processes({{{"/nonexistent/kdem"}, (d / "log_bad").string()}}, 1);
   CHECK(bad[0].exit_code == 127);
   CHECK(bad[0].last_line.find("exec failed") != std::string::npos);
   fs::remove_all(d);
@@ -78,9 +84,11 @@ TEST_CASE("an interrupt stops the running children and starts no more", "[sweep]
   std::vector<ChildCommand> c = {shell("sleep 30 & trap 'kill $!; exit 130' TERM; wait", d / "a"),
                                  shell("sleep 30", d / "b")};
   size_t calls = 0;
+  ChildCallbacks on;
+  on.started = [&](size_t) { request_interrupt(); };
+  on.exited = [&](size_t, const ChildOutcome&) { ++calls; };
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<ChildOutcome> r = run_child_processes(
-      c, 1, [&](size_t) { request_interrupt(); }, [&](size_t, const ChildOutcome&) { ++calls; });
+  const std::vector<ChildOutcome> r = run_child_processes(c, 1, on);
   clear_interrupt();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   CHECK(r[0].started);

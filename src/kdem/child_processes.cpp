@@ -74,14 +74,14 @@ pid_t start_child(const ChildCommand& c, std::vector<std::string>& env) {
 }  // namespace
 
 std::vector<ChildOutcome> run_child_processes(const std::vector<ChildCommand>& commands, int at_once,
-                                              const std::function<void(size_t)>& on_start,
-                                              const std::function<void(size_t, const ChildOutcome&)>& on_exit) {
+                                              const ChildCallbacks& on) {
   if (at_once < 1) at_once = 1;
   std::vector<ChildOutcome> out(commands.size());
   std::vector<std::string> env = child_environment();
   std::map<pid_t, std::pair<size_t, Clock::time_point>> running;
   size_t next = 0;
   bool stopping = false;
+  Clock::time_point last_report = Clock::now();
   while (true) {
     if (!stopping && interrupt_requested()) {
       stopping = true;
@@ -91,7 +91,7 @@ std::vector<ChildOutcome> run_child_processes(const std::vector<ChildCommand>& c
       const pid_t pid = start_child(commands[next], env);
       out[next].started = true;
       running[pid] = {next, Clock::now()};
-      if (on_start) on_start(next);
+      if (on.started) on.started(next);
       ++next;
     }
     if (running.empty()) break;
@@ -104,6 +104,10 @@ std::vector<ChildOutcome> run_child_processes(const std::vector<ChildCommand>& c
         break;
       }
     if (done == 0) {
+      if (on.running && std::chrono::duration<double>(Clock::now() - last_report).count() >= on.report_every) {
+        last_report = Clock::now();
+        for (const auto& r : running) on.running(r.second.first, last_nonempty_line(commands[r.second.first].log_path));
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       continue;
     }
@@ -113,7 +117,7 @@ std::vector<ChildOutcome> run_child_processes(const std::vector<ChildCommand>& c
     o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
     o.seconds = std::chrono::duration<double>(Clock::now() - started).count();
     o.last_line = last_nonempty_line(commands[index].log_path);
-    if (on_exit) on_exit(index, o);
+    if (on.exited) on.exited(index, o);
   }
   return out;
 }

@@ -21,16 +21,24 @@ struct ChildOutcome {
   double seconds = 0.0;
 };
 
+// What the caller hears while the children run; any may be empty. `running` is called every
+// report_every seconds for each running child, with its log's last line (its progress line).
+struct ChildCallbacks {
+  std::function<void(size_t)> started;
+  std::function<void(size_t, const ChildOutcome&)> exited;
+  std::function<void(size_t, const std::string&)> running;
+  double report_every = 60.0;
+};
+
 // Runs the commands in order, at most `at_once` at a time. The children run with
 // OMP_PROC_BIND=false: bound, each one-thread child would sit on the first core. On Ctrl-C or
 // SIGTERM (an InterruptGuard must be installed; the flag is polled) the running children are sent
 // SIGTERM, which they handle as an interrupt (a checkpoint, exit status 130), no further command
-// starts, and the call returns when the running ones have exited. on_start and on_exit (either may
-// be empty) are called with the command's index. Throws std::runtime_error when a child cannot be
-// started (fork fails or the log cannot be opened).
+// starts, and the call returns when the running ones have exited. The callbacks get the command's
+// index. Throws std::runtime_error when a child cannot be started (fork fails or the log cannot be
+// opened).
 std::vector<ChildOutcome> run_child_processes(const std::vector<ChildCommand>& commands, int at_once,
-                                              const std::function<void(size_t)>& on_start,
-                                              const std::function<void(size_t, const ChildOutcome&)>& on_exit);
+                                              const ChildCallbacks& callbacks = {});
 
 // This program's own path (/proc/self/exe), so it can run itself as a child.
 std::string own_executable_path();

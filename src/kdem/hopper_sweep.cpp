@@ -186,8 +186,9 @@ std::map<size_t, RunEnd> run_cases_side_by_side(const std::vector<SweepCasePlan>
       continue;
     }
     ChildCommand c;
-    c.argv = {o.kdem_executable, "run", (dir / "config.toml").string(), "--out", dir.string(), "--quiet",
-              "--threads", std::to_string(o.threads_per_job)};
+    c.argv = {o.kdem_executable, "run", (dir / "config.toml").string(), "--out", dir.string(), "--threads",
+              std::to_string(o.threads_per_job)};
+    if (!o.progress) c.argv.push_back("--quiet");  // else its progress line goes to the log, and is shown below
     if (holds_checkpoint(dir)) c.argv.push_back("--resume");
     c.log_path = (dir / "run.log").string();
     commands.push_back(std::move(c));
@@ -197,16 +198,20 @@ std::map<size_t, RunEnd> run_cases_side_by_side(const std::vector<SweepCasePlan>
     std::fprintf(stderr, "kdem sweep: %zu of %zu cases to run, %d at a time, %d thread%s each\n", commands.size(),
                  to_run.size(), o.jobs, o.threads_per_job, o.threads_per_job == 1 ? "" : "s");
   const auto name = [&](size_t c) { return case_name(plan[which[c]].key, plan[which[c]].value, plan[which[c]].with); };
-  const auto started = [&](size_t c) {
-    if (o.progress)
+  ChildCallbacks on;
+  if (o.progress) {
+    on.started = [&](size_t c) {
       std::fprintf(stderr, "kdem sweep: started %s (log: %s)\n", name(c).c_str(), commands[c].log_path.c_str());
-  };
-  const auto exited = [&](size_t c, const ChildOutcome& r) {
-    if (o.progress)
+    };
+    on.exited = [&](size_t c, const ChildOutcome& r) {
       std::fprintf(stderr, "kdem sweep: %s ended after %.0f s, exit status %d: %s\n", name(c).c_str(), r.seconds,
                    r.exit_code, r.last_line.c_str());
-  };
-  const std::vector<ChildOutcome> outcomes = run_child_processes(commands, o.jobs, started, exited);
+    };
+    on.running = [&](size_t c, const std::string& line) {  // each running case's progress line, once a minute
+      std::fprintf(stderr, "kdem sweep: %s: %s\n", name(c).c_str(), line.c_str());
+    };
+  }
+  const std::vector<ChildOutcome> outcomes = run_child_processes(commands, o.jobs, on);
   for (size_t c = 0; c < commands.size(); ++c) {
     const ChildOutcome& r = outcomes[c];
     const size_t i = which[c];
