@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <exception>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "kdem/config_error.hpp"
@@ -110,9 +109,14 @@ int main(int argc, char** argv) {
       std::vector<kdem::SweepParameter> parameters;
       size_t next_vary = 0, next_with = 0;
       for (const CLI::Option* given : sweep->parse_order()) {
-        if (given == vary_option) parameters.push_back(kdem::parse_sweep_parameter(vary.at(next_vary++)));
-        if (given != with_option) continue;
-        const std::string& w = vary_with.at(next_with++);
+        if (given != vary_option && given != with_option) continue;
+        if ((given == vary_option ? next_vary >= vary.size() : next_with >= vary_with.size()))
+          throw kdem::ConfigError("config error: kdem sweep: the order of --vary and --with could not be read back");
+        if (given == vary_option) {
+          parameters.push_back(kdem::parse_sweep_parameter(vary[next_vary++]));
+          continue;
+        }
+        const std::string& w = vary_with[next_with++];
         if (parameters.empty())
           throw kdem::ConfigError("config error: --with '" + w + "' comes before any --vary; put it after the --vary " +
                                   "whose values it follows");
@@ -133,8 +137,7 @@ int main(int argc, char** argv) {
       o.jobs = sweep_jobs;
       if (sweep_jobs > 1) {
         o.kdem_executable = kdem::own_executable_path();
-        const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-        o.threads_per_job = threads > 0 ? threads : std::max(1, cores / sweep_jobs);
+        o.threads_per_job = threads > 0 ? threads : std::max(1, kdem::usable_cores() / sweep_jobs);
       }
       const kdem::SweepResult r = kdem::run_hopper_sweep(plan, sweep_config, o);
       int complete = 0;

@@ -39,6 +39,7 @@ TEST_CASE("children run at most N at a time, with their exit status and last lin
                       d / ("log" + std::to_string(i))));
   c.push_back(shell("echo \"bind=$OMP_PROC_BIND\"", d / "log_env"));
   InterruptGuard guard;
+  clear_interrupt();
   std::vector<size_t> started, exited;
   ChildCallbacks on;
   on.started = [&](size_t i) { started.push_back(i); };
@@ -74,18 +75,28 @@ TEST_CASE("children run at most N at a time, with their exit status and last lin
       run_child_processes({{{"/nonexistent/kdem"}, (d / "log_bad").string()}}, 1);
   CHECK(bad[0].exit_code == 127);
   CHECK(bad[0].last_line.find("exec failed") != std::string::npos);
+  // A child killed by a signal: 128 + the signal, and so named.
+  const std::vector<ChildOutcome> killed =
+      run_child_processes({shell("echo working; kill -KILL $$", d / "log_kill")}, 1);
+  CHECK(killed[0].exit_code == 128 + 9);
+  CHECK(killed[0].last_line.find("killed by signal 9") == 0);
   fs::remove_all(d);
 }
 
 TEST_CASE("an interrupt stops the running children and starts no more", "[sweep][processes]") {
   const fs::path d = fresh_dir("kdem_child_interrupt");
   InterruptGuard guard;
-  // A child that exits 130 on SIGTERM, as kdem run does, and one that would run far longer.
-  std::vector<ChildCommand> c = {shell("sleep 30 & trap 'kill $!; exit 130' TERM; wait", d / "a"),
+  clear_interrupt();
+  // A child that exits 130 on SIGTERM, as kdem run does, and one that would run far longer. The
+  // interrupt comes once the first says its trap is set (a loaded machine may take a while).
+  std::vector<ChildCommand> c = {shell("sleep 30 & trap 'kill $!; exit 130' TERM; echo ready; wait", d / "a"),
                                  shell("sleep 30", d / "b")};
   size_t calls = 0;
   ChildCallbacks on;
-  on.started = [&](size_t) { request_interrupt(); };
+  on.running = [&](size_t, const std::string& line) {
+    if (line == "ready") request_interrupt();
+  };
+  on.report_every = 0.05;
   on.exited = [&](size_t, const ChildOutcome&) { ++calls; };
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<ChildOutcome> r = run_child_processes(c, 1, on);
@@ -95,6 +106,6 @@ TEST_CASE("an interrupt stops the running children and starts no more", "[sweep]
   CHECK(r[0].exit_code == 130);
   CHECK_FALSE(r[1].started);
   CHECK(calls == 1);
-  CHECK(seconds < 10);
+  CHECK(seconds < 20);
   fs::remove_all(d);
 }

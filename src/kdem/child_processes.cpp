@@ -1,9 +1,12 @@
 #include "kdem/child_processes.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstring>
@@ -54,12 +57,16 @@ pid_t start_child(const ChildCommand& c, std::vector<std::string>& env) {
   envp.push_back(nullptr);
   const int log = ::open(c.log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (log < 0) throw std::runtime_error("cannot open the log " + c.log_path + ": " + std::strerror(errno));
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(log);
     throw std::runtime_error(std::string("cannot start a child process: ") + std::strerror(errno));
   }
   if (pid == 0) {
+    // A parent killed outright (SIGKILL) takes its cases with it rather than leaving them running.
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(130);
     ::dup2(log, STDOUT_FILENO);
     ::dup2(log, STDERR_FILENO);
     ::execve(argv[0], argv.data(), envp.data());
@@ -78,55 +85,106 @@ std::vector<ChildOutcome> run_child_processes(const std::vector<ChildCommand>& c
   if (at_once < 1) at_once = 1;
   std::vector<ChildOutcome> out(commands.size());
   std::vector<std::string> env = child_environment();
+  // With SIGCHLD ignored the kernel would reap the children itself and waitpid could not report them.
+  struct sigaction default_chld {}, previous_chld {};
+  default_chld.sa_handler = SIG_DFL;
+  sigemptyset(&default_chld.sa_mask);
+  ::sigaction(SIGCHLD, &default_chld, &previous_chld);
+
   std::map<pid_t, std::pair<size_t, Clock::time_point>> running;
   size_t next = 0;
   bool stopping = false;
-  Clock::time_point last_report = Clock::now();
-  while (true) {
-    if (!stopping && interrupt_requested()) {
-      stopping = true;
-      for (const auto& r : running) ::kill(r.first, SIGTERM);
+  Clock::time_point last_report = Clock::now(), last_signal = Clock::now();
+  // Asks the running children to stop. Sent again every 2 s while they run: a child that got the
+  // first one between fork and exec (its handler then only this process's copy) would miss it.
+  const auto signal_running = [&]() {
+    for (const auto& r : running) ::kill(r.first, SIGTERM);
+    last_signal = Clock::now();
+  };
+  const auto finish = [&](pid_t pid, int status) {
+    const auto [index, started] = running[pid];
+    running.erase(pid);
+    ChildOutcome& o = out[index];
+    o.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+    o.last_line = last_nonempty_line(commands[index].log_path);
+    if (WIFEXITED(status)) {
+      o.exit_code = WEXITSTATUS(status);
+    } else {
+      const int sig = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
+      o.exit_code = 128 + sig;
+      o.last_line = "killed by signal " + std::to_string(sig) + (sig ? std::string(" (") + strsignal(sig) + ")" : "");
     }
-    while (!stopping && next < commands.size() && static_cast<int>(running.size()) < at_once) {
-      const pid_t pid = start_child(commands[next], env);
-      out[next].started = true;
-      running[pid] = {next, Clock::now()};
-      if (on.started) on.started(next);
-      ++next;
-    }
-    if (running.empty()) break;
-    // Only our own children are waited for (never -1: a caller's other children are its own).
-    int status = 0;
-    pid_t done = 0;
-    for (const auto& r : running)
-      if (::waitpid(r.first, &status, WNOHANG) == r.first) {
-        done = r.first;
-        break;
+    // Stopped by our SIGTERM before its handler was installed: an interrupt like the others.
+    if (stopping && (o.exit_code == 128 + SIGTERM || o.exit_code == 128 + SIGINT)) o.exit_code = 130;
+    if (on.exited) on.exited(index, o);
+  };
+  try {
+    while (true) {
+      if (!stopping && interrupt_requested()) {
+        stopping = true;
+        signal_running();
+      } else if (stopping && std::chrono::duration<double>(Clock::now() - last_signal).count() >= 2.0) {
+        signal_running();
       }
-    if (done == 0) {
+      while (!stopping && next < commands.size() && static_cast<int>(running.size()) < at_once) {
+        const pid_t pid = start_child(commands[next], env);
+        out[next].started = true;
+        running[pid] = {next, Clock::now()};
+        if (on.started) on.started(next);
+        ++next;
+      }
+      if (running.empty()) break;
+      // Only our own children are waited for (never -1: a caller's other children are its own).
+      int status = 0;
+      pid_t done = 0;
+      for (const auto& r : running) {
+        const pid_t w = ::waitpid(r.first, &status, WNOHANG);
+        if (w == r.first || (w < 0 && errno == ECHILD)) {  // ECHILD: reaped elsewhere; its status is lost
+          if (w < 0) status = 0xff00;                        // reads as exit status 255
+          done = r.first;
+          break;
+        }
+      }
+      if (done != 0) {
+        finish(done, status);
+        continue;
+      }
       if (on.running && std::chrono::duration<double>(Clock::now() - last_report).count() >= on.report_every) {
         last_report = Clock::now();
         for (const auto& r : running) on.running(r.second.first, last_nonempty_line(commands[r.second.first].log_path));
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      continue;
     }
-    const auto [index, started] = running[done];
-    running.erase(done);
-    ChildOutcome& o = out[index];
-    o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-    o.seconds = std::chrono::duration<double>(Clock::now() - started).count();
-    o.last_line = last_nonempty_line(commands[index].log_path);
-    if (on.exited) on.exited(index, o);
+  } catch (...) {
+    // A child that cannot be started (or a callback that throws): the others are stopped and
+    // reaped before the error goes on, so none runs on unwatched in a case folder.
+    for (const auto& r : running) ::kill(r.first, SIGTERM);
+    for (const auto& r : running) {
+      int status = 0;
+      while (::waitpid(r.first, &status, 0) < 0 && errno == EINTR) {
+      }
+    }
+    ::sigaction(SIGCHLD, &previous_chld, nullptr);
+    throw;
   }
+  ::sigaction(SIGCHLD, &previous_chld, nullptr);
   return out;
 }
 
 std::string own_executable_path() {
-  std::error_code ec;
-  const std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot find this program's path (/proc/self/exe): " + ec.message());
-  return p.string();
+  // Not the file it names (read_symlink): a child exec'd from /proc/self/exe runs this very image,
+  // even after a rebuild has replaced the file, where the file's path would run the new build, or
+  // fail while the linker writes it.
+  if (!std::filesystem::exists("/proc/self/exe"))
+    throw std::runtime_error("cannot find this program's image (/proc/self/exe): --jobs needs Linux's /proc");
+  return "/proc/self/exe";
+}
+
+int usable_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (::sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
 }  // namespace kdem

@@ -33,14 +33,22 @@ struct ChildCallbacks {
 // Runs the commands in order, at most `at_once` at a time. The children run with
 // OMP_PROC_BIND=false: bound, each one-thread child would sit on the first core. On Ctrl-C or
 // SIGTERM (an InterruptGuard must be installed; the flag is polled) the running children are sent
-// SIGTERM, which they handle as an interrupt (a checkpoint, exit status 130), no further command
-// starts, and the call returns when the running ones have exited. The callbacks get the command's
+// SIGTERM (again every 2 s while they run), which they handle as an interrupt (a checkpoint, exit
+// status 130; one killed by it before its handler was set also counts as 130), no further command
+// starts, and the call returns when the running ones have exited. A child killed by a signal
+// reports 128 + the signal and "killed by signal N" as its last line. If this process dies, its
+// children get SIGTERM (PR_SET_PDEATHSIG). The callbacks get the command's
 // index. Throws std::runtime_error when a child cannot be started (fork fails or the log cannot be
 // opened).
 std::vector<ChildOutcome> run_child_processes(const std::vector<ChildCommand>& commands, int at_once,
                                               const ChildCallbacks& callbacks = {});
 
-// This program's own path (/proc/self/exe), so it can run itself as a child.
+// A path that runs this program's own image in a child (/proc/self/exe, which stays this build
+// even when the file is rebuilt meanwhile). Throws std::runtime_error without /proc.
 std::string own_executable_path();
+
+// The cores this process may run on (its affinity mask, which a batch system or taskset narrows;
+// std::thread::hardware_concurrency counts the whole machine).
+int usable_cores();
 
 }  // namespace kdem

@@ -26,13 +26,14 @@ std::string config_with_value(const std::string& text, const std::string& source
     throw ConfigError("config error: sweep key " + dotted_key + ": '" + table_name + "' in " + source_name +
                       " is not a table");
   // An integral value is written as an integer: integer keys need one, number keys take one.
-  const bool integral = value == std::floor(value) && std::fabs(value) < 9.0e15;
-  if (integral)
+  if (written_as_integer(value))
     table->insert_or_assign(key, static_cast<int64_t>(value));
   else
     table->insert_or_assign(key, value);
   return to_toml_string(*doc);
 }
+
+bool written_as_integer(double value) { return value == std::floor(value) && std::fabs(value) < 9.0e15; }
 
 std::string config_without_table(const std::string& text, const std::string& source_name, const std::string& table) {
   std::unique_ptr<toml::table> doc = parse_toml(text, source_name);

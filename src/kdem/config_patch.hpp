@@ -13,6 +13,9 @@ namespace kdem {
 std::string config_with_value(const std::string& text, const std::string& source_name, const std::string& dotted_key,
                               double value);
 
+// Whether config_with_value writes `value` as an integer: integral and exactly representable as one.
+bool written_as_integer(double value);
+
 // `text` without its table `table` (none: unchanged), as TOML text in the resolved form
 // (to_toml_string): two runs whose configs agree but for [analysis] are the same simulation.
 std::string config_without_table(const std::string& text, const std::string& source_name, const std::string& table);

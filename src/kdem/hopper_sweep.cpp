@@ -88,7 +88,7 @@ std::string file_text(const fs::path& p) {
 // integer is written out in full (10, not 1e+01).
 std::string shortest_text(double value) {
   char v[64];
-  if (value == std::floor(value) && std::fabs(value) < 1e15) {
+  if (written_as_integer(value)) {
     std::snprintf(v, sizeof v, "%.0f", value);
     return v;
   }
@@ -415,7 +415,7 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
   for (const Planned& k : plan) {
     auto [it, fresh] =
         dir_of_config.emplace(k.config.resolved_toml, (out / "cases" / case_name(k.key, k.value, k.with)).string());
-    result.cases.push_back({k.key, k.value, k.with, it->second, "not run", {}});
+    result.cases.push_back({k.key, k.value, k.with, it->second, "not run", {}, {}});
     first_with_config.push_back(fresh);
     // A folder from an earlier sweep must hold this case's config: resumed or reused, it would
     // otherwise mix two studies.
@@ -464,6 +464,11 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
       if (!end.empty()) {
         sc.status = end;
         ++result.failed;
+        continue;
+      }
+      if (interrupt_requested()) {  // Ctrl-C after the runs: the analyses wait for the next sweep
+        sc.status = "not analysed (interrupted)";
+        result.interrupted = true;
         continue;
       }
     } else if (result.interrupted || interrupt_requested()) {

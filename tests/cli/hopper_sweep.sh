@@ -103,14 +103,16 @@ echo "kdem sweep: another bulk range reuses the runs and analyses them anew: ok"
 # whose settle cannot finish in time is recorded as failed with its message (exit 1). A case whose
 # shaping estimate is too low completes with its replicas' warnings in the tables.
 jobs=("$kdem" sweep "$config" --vary hopper.orifice_width=0.6,0.7 --vary protocol.settle_max_time=0.05
-      --vary protocol.m_s_dimless=5 --out "$work/j" --no-report --quiet --jobs 2 --threads 1)
+      --vary protocol.m_s_dimless=5 --out "$work/j" --no-report --jobs 2 --threads 1)
 "${jobs[@]}" 2> "$work/j.err" &
 parent=$!
-for _ in $(seq 300); do  # until a case has checkpointed a replica
+n=0
+for _ in $(seq 600); do  # until a case has checkpointed a replica
   n=$( (ls "$work"/j/cases/*/.hopper.checkpoint.h5 "$work"/j/cases/*/.hopper.state.h5 2> /dev/null || true) | wc -l)
   [ "$n" -ge 1 ] && break
   sleep 0.1
 done
+[ "$n" -ge 1 ] || { echo "--jobs 2: no case checkpointed a replica within 60 s"; cat "$work/j.err"; exit 1; }
 kill -TERM "$parent"
 set +e
 wait "$parent"
@@ -123,6 +125,9 @@ set +e
 rc=$?
 set -e
 [ "$rc" = 1 ] || { echo "--jobs 2 resumed: exit $rc, expected 1 (one case fails)"; cat "$work/j2.err"; exit 1; }
+# A case went on from its checkpoint rather than from the start (its run.log says so).
+grep -l "resuming: [12] of 2 replicas complete" "$work"/j/cases/*/run.log > /dev/null ||
+  { echo "--jobs 2: no case resumed from a finished replica"; tail -n 3 "$work"/j/cases/*/run.log; exit 1; }
 "$py" - "$work" <<'PY'
 import csv, json, os, sys
 w = sys.argv[1]
