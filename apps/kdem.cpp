@@ -137,7 +137,14 @@ int main(int argc, char** argv) {
       o.jobs = sweep_jobs;
       if (sweep_jobs > 1) {
         o.kdem_executable = kdem::own_executable_path();
-        o.threads_per_job = threads > 0 ? threads : std::max(1, kdem::usable_cores() / sweep_jobs);
+        const int cores = kdem::usable_cores();
+        o.threads_per_job = threads > 0 ? threads : std::max(1, cores / sweep_jobs);
+        // (One thread each has no barrier to spin at: more jobs than cores only share the cores.)
+        if (o.threads_per_job > 1 && sweep_jobs * o.threads_per_job > cores)
+          std::fprintf(stderr,
+                       "warning: --jobs %d x %d threads is more than the %d cores kdem may use: OpenMP threads that "
+                       "wait for a descheduled one can make each case many times slower (README, --threads)\n",
+                       sweep_jobs, o.threads_per_job, cores);
       }
       const kdem::SweepResult r = kdem::run_hopper_sweep(plan, sweep_config, o);
       int complete = 0;
