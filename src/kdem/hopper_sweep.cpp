@@ -456,7 +456,7 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
     }
     if (o.jobs > 1) {
       const RunEnd& end = ran.at(i);
-      if (end == "interrupted" || end == "not run") {  // the runs that did complete are still analysed
+      if (end == "interrupted" || end == "not run") {  // (cases whose runs did complete are analysed still)
         sc.status = end;
         result.interrupted = true;
         continue;
