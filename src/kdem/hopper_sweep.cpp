@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "kdem/child_processes.hpp"
@@ -108,6 +109,12 @@ std::string case_name(const std::string& key, double value, const std::vector<Sw
   return name;
 }
 
+// The same for a planned or a run case (both carry key, value and with).
+template <class Case>
+std::string case_name(const Case& c) {
+  return case_name(c.key, c.value, c.with);
+}
+
 // The keys varied with the parameter, as "key=value; key=value" (empty when none).
 std::string with_text(const std::vector<SweepSetting>& with) {
   std::string t;
@@ -197,7 +204,7 @@ std::map<size_t, RunEnd> run_cases_side_by_side(const std::vector<SweepCasePlan>
   if (o.progress)
     std::fprintf(stderr, "kdem sweep: %zu of %zu cases to run, %d at a time, %d thread%s each\n", commands.size(),
                  to_run.size(), o.jobs, o.threads_per_job, o.threads_per_job == 1 ? "" : "s");
-  const auto name = [&](size_t c) { return case_name(plan[which[c]].key, plan[which[c]].value, plan[which[c]].with); };
+  const auto name = [&](size_t c) { return case_name(plan[which[c]]); };
   ChildCallbacks on;
   if (o.progress) {
     on.started = [&](size_t c) {
@@ -353,14 +360,13 @@ void write_tables(const fs::path& out, const std::string& base_name, const Sweep
     }
     // Each case's warnings once, under the table: a case that ran with one (a shaping estimate too
     // low left its bed shallower than r_d) is not quite the case its config describes.
-    std::map<std::string, bool> listed;
+    std::set<std::string> listed;  // case folders; cases that share one share its warnings
     bool heading = false;
     for (const SweepCase& k : r.cases) {
-      if (k.warnings.empty() || listed[k.dir]) continue;
-      listed[k.dir] = true;
+      if (k.warnings.empty() || !listed.insert(k.dir).second) continue;
       if (!heading) md << "\nWarnings of the runs (each case's replicas, hopper.h5):\n\n";
       heading = true;
-      md << "- " << case_name(k.key, k.value, k.with) << ":\n";
+      md << "- " << case_name(k) << ":\n";
       for (const std::string& w : k.warnings) md << "  - " << w << "\n";
     }
     if (r.beverloo_fitted) {
@@ -382,7 +388,7 @@ std::vector<SweepCasePlan> plan_hopper_sweep(const std::string& base_text, const
     for (size_t i = 0; i < p.values.size(); ++i) {
       SweepCasePlan k{p.key, p.values[i], {}, {}, {}};
       for (const SweepKey& w : p.with) k.with.push_back({w.key, w.values.at(i)});
-      const std::string id = case_name(k.key, k.value, k.with);
+      const std::string id = case_name(k);
       const std::string name = base_name + " with " + id;
       k.text = config_with_value(base_text, base_name, k.key, k.value);
       for (const SweepSetting& w : k.with) k.text = config_with_value(k.text, name, w.key, w.value);
@@ -414,7 +420,7 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
   std::vector<bool> first_with_config;
   for (const Planned& k : plan) {
     auto [it, fresh] =
-        dir_of_config.emplace(k.config.resolved_toml, (out / "cases" / case_name(k.key, k.value, k.with)).string());
+        dir_of_config.emplace(k.config.resolved_toml, (out / "cases" / case_name(k)).string());
     result.cases.push_back({k.key, k.value, k.with, it->second, "not run", {}, {}});
     first_with_config.push_back(fresh);
     // A folder from an earlier sweep must hold this case's config: resumed or reused, it would
@@ -431,7 +437,7 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
     fs::create_directories(result.cases[i].dir, ec);
     if (ec) throw ConfigError("config error: --out = '" + o.out_dir + "': cannot create " + result.cases[i].dir);
     std::ofstream(fs::path(result.cases[i].dir) / "config.toml")
-        << "# " << base_name << " with " << case_name(k.key, k.value, k.with) << " (kdem sweep)\n" << k.text;
+        << "# " << base_name << " with " << case_name(k) << " (kdem sweep)\n" << k.text;
   }
   // Side by side: every case's run first (as child processes), then the analyses in order.
   std::map<size_t, RunEnd> ran;
@@ -477,7 +483,7 @@ SweepResult run_hopper_sweep(const std::vector<SweepCasePlan>& plan, const std::
     }
     if (o.progress && o.jobs <= 1)
       std::fprintf(stderr, "kdem sweep: case %zu of %zu: %s in %s\n", i + 1, plan.size(),
-                   case_name(k.key, k.value, k.with).c_str(), sc.dir.c_str());
+                   case_name(k).c_str(), sc.dir.c_str());
     try {
       if (o.jobs <= 1 && run_case(k.config, sc.dir, o.progress)) {
         sc.status = "interrupted";
