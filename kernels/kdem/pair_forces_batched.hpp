@@ -9,6 +9,8 @@
 
 #if KDEM_CPU_LANES
 #include <cstring>
+#include <stdexcept>
+#include <type_traits>
 
 #include "kdem/cell_list.hpp"
 #include "kdem/colored_sweep.hpp"
@@ -41,6 +43,42 @@ struct ContactBatch {
 };
 
 namespace batched_detail {
+
+// The addresses of the arrays the sweep reads and writes, unaliased (no two name the same array), in
+// the layouts of their views (a Vec3View is 3 doubles per particle, row after row; an owned pair
+// is its partner index, then its image). Through the views captured in the closure GCC reloaded
+// each array's address and stride after every store into the batch; through these it keeps them in
+// registers (docs/performance.md: "The sweep's arrays through plain pointers").
+static_assert(std::is_same<Vec3View::array_layout, Kokkos::LayoutRight>::value,
+              "SweepArrays indexes a Vec3View as 3 consecutive doubles per particle");
+struct SweepArrays {
+  const double* __restrict x;
+  const double* __restrict v;
+  const double* __restrict omega;
+  double* __restrict f;
+  double* __restrict torque;
+  const double* __restrict mass;
+  const double* __restrict radius;
+  const int* __restrict owned_offset;
+  const int* __restrict pairs;  // partner index, periodic image
+  double* __restrict history;
+  const int* __restrict sorted;
+};
+
+inline SweepArrays sweep_arrays(const Particles& p, const NeighborList& list, const CellList& cells) {
+  if (list.owned_pairs.extent(0) > 0 && (list.owned_pairs.extent(1) != 2 || !list.owned_pairs.span_is_contiguous()))
+    throw std::logic_error("pair sweep: the owned pairs are not a contiguous (entries, 2) array");
+  return {p.x.data(),    p.v.data(),      p.omega.data(),           p.f.data(),
+          p.torque.data(), p.mass.data(), p.radius.data(),          list.owned_offset.data(),
+          list.owned_pairs.data(), list.history.data(), cells.sorted.data()};
+}
+
+inline Vec3 get3(const double* a, int i) { return {a[3 * i], a[3 * i + 1], a[3 * i + 2]}; }
+inline void set3(double* a, int i, const Vec3& u) {
+  a[3 * i] = u.x;
+  a[3 * i + 1] = u.y;
+  a[3 * i + 2] = u.z;
+}
 
 inline lanes::D load(const double* a, int k) {
   lanes::D v;
@@ -95,21 +133,15 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
                                          const CellList& cells, const SlabColoring& coloring, const HookeParams& hp,
                                          const Vec3& gravity, double dt, bool update_history,
                                          ForceStart start = ForceStart::reset) {
-  auto x = p.x;
-  auto v = p.v;
-  auto omega = p.omega;
-  auto f = p.f;
-  auto torque = p.torque;
-  auto mass = p.mass;
-  auto radius = p.radius;
-  auto owned_offset = list.owned_offset;
-  auto pairs = list.owned_pairs;
-  auto history = list.history;
-  auto sorted = cells.sorted;
+  using batched_detail::get3;
+  using batched_detail::set3;
+  const batched_detail::SweepArrays a = batched_detail::sweep_arrays(p, list, cells);
   const Box bx = box;
   const HookeParams contact = hp;
-  const int total_pairs = static_cast<int>(pairs.extent(0));
-  constexpr int kPrefetchAhead = 8;
+  const int total_pairs = static_cast<int>(list.owned_pairs.extent(0));
+  // Four rows or so ahead: far enough that the partner's lines (now its radius and mass too) have
+  // arrived when its pair is gathered; 8 left stalls on them (docs/performance.md).
+  constexpr int kPrefetchAhead = 16;
 
   if (start == ForceStart::reset) reset_forces_to_gravity<Friction>(p, gravity);
   for_each_slab_by_color(
@@ -125,19 +157,19 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
             const int i = b.row_owner[r];
             for (; k < b.row_end[r]; ++k) {
               const int e = b.slot[k], j = b.partner[k];
-              if (Friction) store3(history, e, {b.sx[k], b.sy[k], b.sz[k]});
+              if (Friction) set3(a.history, e, {b.sx[k], b.sy[k], b.sz[k]});
               const Vec3 fk = {b.fx[k], b.fy[k], b.fz[k]};
               fi += fk;
-              store3(f, j, load3(f, j) - fk);
+              set3(a.f, j, get3(a.f, j) - fk);
               if (Friction) {
                 const Vec3 lk = {b.lx[k], b.ly[k], b.lz[k]};
                 lever_i += lk;
-                store3(torque, j, load3(torque, j) - radius(j) * lk);
+                set3(a.torque, j, get3(a.torque, j) - a.radius[j] * lk);
               }
             }
             if (b.row_done[r]) {
-              store3(f, i, load3(f, i) + fi);
-              if (Friction) store3(torque, i, load3(torque, i) - radius(i) * lever_i);
+              set3(a.f, i, get3(a.f, i) + fi);
+              if (Friction) set3(a.torque, i, get3(a.torque, i) - a.radius[i] * lever_i);
               fi = {0.0, 0.0, 0.0};
               lever_i = {0.0, 0.0, 0.0};
             }
@@ -153,31 +185,33 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
         };
 
         for (int s = begin; s < end; ++s) {
-          const int i = sorted(s);
-          const Vec3 xi = load3(x, i), vi = load3(v, i);
-          const double ri = radius(i), mi = mass(i);
-          const Vec3 wi = Friction ? ri * load3(omega, i) : Vec3{0.0, 0.0, 0.0};
-          const int e_end = owned_offset(i + 1);
-          for (int e = owned_offset(i); e < e_end; ++e) {
+          const int i = a.sorted[s];
+          const Vec3 xi = get3(a.x, i), vi = get3(a.v, i);
+          const double ri = a.radius[i], mi = a.mass[i];
+          const Vec3 wi = Friction ? ri * get3(a.omega, i) : Vec3{0.0, 0.0, 0.0};
+          const int e_end = a.owned_offset[i + 1];
+          for (int e = a.owned_offset[i]; e < e_end; ++e) {
             if (e + kPrefetchAhead < total_pairs) {
               // The partners of later rows lie up to a slab ahead in memory, where the hardware
               // prefetcher has not been: ask for their lines while this pair is gathered.
-              const int ja = pairs(e + kPrefetchAhead, 0);
-              __builtin_prefetch(&x(ja, 0));
-              __builtin_prefetch(&v(ja, 0));
-              __builtin_prefetch(&f(ja, 0), 1);
+              const int ja = a.pairs[2 * (e + kPrefetchAhead)];
+              __builtin_prefetch(a.x + 3 * ja);
+              __builtin_prefetch(a.radius + ja);
+              __builtin_prefetch(a.mass + ja);
+              __builtin_prefetch(a.v + 3 * ja);
+              __builtin_prefetch(a.f + 3 * ja, 1);
               if (Friction) {
-                __builtin_prefetch(&omega(ja, 0));
-                __builtin_prefetch(&torque(ja, 0), 1);
+                __builtin_prefetch(a.omega + 3 * ja);
+                __builtin_prefetch(a.torque + 3 * ja, 1);
               }
             }
-            const int j = pairs(e, 0);
-            const Vec3 del = bx.apply_image(xi - load3(x, j), pairs(e, 1));
+            const int j = a.pairs[2 * e];
+            const Vec3 del = bx.apply_image(xi - get3(a.x, j), a.pairs[2 * e + 1]);
             const double rsq = dot(del, del);
-            const double rj = radius(j);
+            const double rj = a.radius[j];
             const double radsum = ri + rj;
             if (rsq >= radsum * radsum) {
-              if (Friction && PairSlotEvaluator::nonzero(load3(history, e))) store3(history, e, {0.0, 0.0, 0.0});
+              if (Friction && PairSlotEvaluator::nonzero(get3(a.history, e))) set3(a.history, e, {0.0, 0.0, 0.0});
               continue;
             }
             if (b.pairs == ContactBatch::kPairs) {  // full in mid-row: the row goes on in the next batch
@@ -193,19 +227,20 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
             b.rsq[k] = rsq;
             b.radsum[k] = radsum;
             b.mi[k] = mi;
-            b.mj[k] = mass(j);
-            const Vec3 vr = vi - load3(v, j);
+            b.mj[k] = a.mass[j];
+            const Vec3 vr = vi - get3(a.v, j);
             b.vx[k] = vr.x;
             b.vy[k] = vr.y;
             b.vz[k] = vr.z;
             if (Friction) {
-              const Vec3 ws = wi + rj * load3(omega, j);
+              const Vec3 ws = wi + rj * get3(a.omega, j);
               b.wx[k] = ws.x;
               b.wy[k] = ws.y;
               b.wz[k] = ws.z;
-              b.sx[k] = history(e, 0);
-              b.sy[k] = history(e, 1);
-              b.sz[k] = history(e, 2);
+              const Vec3 shear = get3(a.history, e);
+              b.sx[k] = shear.x;
+              b.sy[k] = shear.y;
+              b.sz[k] = shear.z;
             }
           }
           close_row(i, true);
