@@ -78,6 +78,25 @@ pid_t start_child(const ChildCommand& c, std::vector<std::string>& env) {
   return pid;
 }
 
+// SIGCHLD at its default disposition while the children run, and the caller's restored after, also
+// when an error leaves early. With SIGCHLD ignored the kernel would reap the children itself and
+// waitpid could not report them.
+class DefaultSigchld {
+ public:
+  DefaultSigchld() {
+    struct sigaction dfl {};
+    dfl.sa_handler = SIG_DFL;
+    sigemptyset(&dfl.sa_mask);
+    ::sigaction(SIGCHLD, &dfl, &previous_);
+  }
+  ~DefaultSigchld() { ::sigaction(SIGCHLD, &previous_, nullptr); }
+  DefaultSigchld(const DefaultSigchld&) = delete;
+  DefaultSigchld& operator=(const DefaultSigchld&) = delete;
+
+ private:
+  struct sigaction previous_ {};
+};
+
 }  // namespace
 
 std::vector<ChildOutcome> run_child_processes(const std::vector<ChildCommand>& commands, int at_once,
@@ -85,11 +104,7 @@ std::vector<ChildOutcome> run_child_processes(const std::vector<ChildCommand>& c
   if (at_once < 1) at_once = 1;
   std::vector<ChildOutcome> out(commands.size());
   std::vector<std::string> env = child_environment();
-  // With SIGCHLD ignored the kernel would reap the children itself and waitpid could not report them.
-  struct sigaction default_chld {}, previous_chld {};
-  default_chld.sa_handler = SIG_DFL;
-  sigemptyset(&default_chld.sa_mask);
-  ::sigaction(SIGCHLD, &default_chld, &previous_chld);
+  const DefaultSigchld default_sigchld;
 
   std::map<pid_t, std::pair<size_t, Clock::time_point>> running;
   size_t next = 0;
@@ -164,10 +179,8 @@ std::vector<ChildOutcome> run_child_processes(const std::vector<ChildCommand>& c
       while (::waitpid(r.first, &status, 0) < 0 && errno == EINTR) {
       }
     }
-    ::sigaction(SIGCHLD, &previous_chld, nullptr);
     throw;
   }
-  ::sigaction(SIGCHLD, &previous_chld, nullptr);
   return out;
 }
 
