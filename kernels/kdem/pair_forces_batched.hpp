@@ -68,9 +68,19 @@ struct SweepArrays {
 inline SweepArrays sweep_arrays(const Particles& p, const NeighborList& list, const CellList& cells) {
   if (list.owned_pairs.extent(0) > 0 && (list.owned_pairs.extent(1) != 2 || !list.owned_pairs.span_is_contiguous()))
     throw std::logic_error("pair sweep: the owned pairs are not a contiguous (entries, 2) array");
-  return {p.x.data(),    p.v.data(),      p.omega.data(),           p.f.data(),
-          p.torque.data(), p.mass.data(), p.radius.data(),          list.owned_offset.data(),
-          list.owned_pairs.data(), list.history.data(), cells.sorted.data()};
+  SweepArrays a;
+  a.x = p.x.data();
+  a.v = p.v.data();
+  a.omega = p.omega.data();
+  a.f = p.f.data();
+  a.torque = p.torque.data();
+  a.mass = p.mass.data();
+  a.radius = p.radius.data();
+  a.owned_offset = list.owned_offset.data();
+  a.pairs = list.owned_pairs.data();
+  a.history = list.history.data();  // null without friction: then never read
+  a.sorted = cells.sorted.data();
+  return a;
 }
 
 inline Vec3 get3(const double* a, int i) { return {a[3 * i], a[3 * i + 1], a[3 * i + 2]}; }
