@@ -32,6 +32,7 @@ struct Box {
   // than half a skin between builds, so the number of box lengths separating the partners' stored
   // coordinates stays what it was at the build. Packed as three signed 10-bit counts.
   static constexpr int kImageLimit = 511;
+  static constexpr int kCenterImage = kImageLimit | (kImageLimit << 10) | (kImageLimit << 20);
   KOKKOS_INLINE_FUNCTION static int image_count(double d, double inv_L) {
     const double q = d * inv_L;
     return static_cast<int>(static_cast<long long>(q >= 0.0 ? q + 0.5 : q - 0.5));
