@@ -1,6 +1,8 @@
 #pragma once
 // Velocity Verlet for translation and rotation of solid spheres (I = 0.4 m r^2), in the operation
 // order of LAMMPS `fix nve/sphere` so that both codes round alike.
+#include <type_traits>
+
 #include "kdem/particles.hpp"
 #include "kdem/vec3.hpp"
 
@@ -8,9 +10,8 @@ namespace kdem {
 
 constexpr double kSphereInertia = 0.4;
 
-// A half kick of one particle: v and omega by half a step of the current force and torque. A
-// functor so both half steps, and the second one fused with the walls (integrate_walls.hpp), kick
-// alike.
+// A half kick: v and omega by half a step of the current force and torque. Shared so both half
+// steps, and the second one fused with the walls (integrate_walls.hpp), kick alike.
 template <bool Rotation>
 struct HalfKick {
   Vec3View v, f, omega, torque;
@@ -21,13 +22,38 @@ struct HalfKick {
       : v(p.v), f(p.f), omega(p.omega), torque(p.torque), radius(p.radius), mass(p.mass), dtf(0.5 * dt),
         dtfrotate(0.5 * dt / kSphereInertia) {}
 
-  KOKKOS_INLINE_FUNCTION void operator()(int i) const {
-    const double dtfm = dtf / mass(i);
-    for (int a = 0; a < 3; ++a) v(i, a) += dtfm * f(i, a);
-    if (Rotation) {
-      const double dtirotate = dtfrotate / (radius(i) * radius(i) * mass(i));
-      for (int a = 0; a < 3; ++a) omega(i, a) += dtirotate * torque(i, a);
-    }
+  // The kick's two factors, dt / 2m and dt / 2I (I / 0.4 = r r m, multiplied in this order).
+  KOKKOS_INLINE_FUNCTION double dtfm(int i) const { return dtf / mass(i); }
+  KOKKOS_INLINE_FUNCTION double dtirotate(int i) const { return dtfrotate / (radius(i) * radius(i) * mass(i)); }
+
+  KOKKOS_INLINE_FUNCTION void kick(int i, double dtfm_i, double dtirotate_i) const {
+    for (int a = 0; a < 3; ++a) v(i, a) += dtfm_i * f(i, a);
+    if (Rotation)
+      for (int a = 0; a < 3; ++a) omega(i, a) += dtirotate_i * torque(i, a);
+  }
+};
+
+// The particles [begin, end) of one chunk, with their kick factors computed up front in loops of
+// their own. One particle at a time, each kick waits on its two divisions; a chunk's divisions
+// vectorize, and the integration ran 19-26 % faster on the CPU (docs/performance.md, "The half
+// kicks' divisions by chunks"). On a GPU a chunk is one particle, so that consecutive threads
+// still kick consecutive particles. The factors are the same expressions, so the same bits.
+template <bool Rotation>
+struct KickChunk {
+  static constexpr int kSize = std::is_same<ExecSpace::memory_space, Kokkos::HostSpace>::value ? 32 : 1;
+  static int count(int n) { return (n + kSize - 1) / kSize; }
+
+  int begin, end;
+  double dtfm[kSize], dtirotate[kSize];
+
+  KOKKOS_INLINE_FUNCTION KickChunk(const HalfKick<Rotation>& k, int chunk, int n)
+      : begin(chunk * kSize), end(chunk * kSize + kSize < n ? chunk * kSize + kSize : n) {
+    for (int i = begin; i < end; ++i) dtfm[i - begin] = k.dtfm(i);
+    if (Rotation)
+      for (int i = begin; i < end; ++i) dtirotate[i - begin] = k.dtirotate(i);
+  }
+  KOKKOS_INLINE_FUNCTION void kick(const HalfKick<Rotation>& k, int i) const {
+    k.kick(i, dtfm[i - begin], Rotation ? dtirotate[i - begin] : 0.0);
   }
 };
 
@@ -39,6 +65,7 @@ struct HalfKick {
 template <bool Rotation, bool ResetForces = false>
 double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref, const Vec3& gravity = {0.0, 0.0, 0.0}) {
   const HalfKick<Rotation> kick(p, dt);  // kick, then drift: the bits of doing them axis by axis
+  const int n = p.n;
   auto x = p.x;
   auto v = p.v;
   auto f = p.f;
@@ -48,20 +75,23 @@ double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref, c
   double max_disp_sq = 0.0;
   Kokkos::parallel_reduce(
       ResetForces ? "kdem::initial_integrate+reset_forces" : "kdem::initial_integrate",
-      Kokkos::RangePolicy<ExecSpace>(0, p.n),
-      KOKKOS_LAMBDA(int i, double& local_max) {
-        kick(i);
-        double d2 = 0.0;
-        for (int a = 0; a < 3; ++a) {
-          x(i, a) += dt * v(i, a);
-          const double d = x(i, a) - x_ref(i, a);
-          d2 += d * d;
+      Kokkos::RangePolicy<ExecSpace>(0, KickChunk<Rotation>::count(n)),
+      KOKKOS_LAMBDA(int c, double& local_max) {
+        const KickChunk<Rotation> chunk(kick, c, n);
+        for (int i = chunk.begin; i < chunk.end; ++i) {
+          chunk.kick(kick, i);
+          double d2 = 0.0;
+          for (int a = 0; a < 3; ++a) {
+            x(i, a) += dt * v(i, a);
+            const double d = x(i, a) - x_ref(i, a);
+            d2 += d * d;
+          }
+          if (ResetForces) {
+            store3(f, i, mass(i) * g);
+            if (Rotation) store3(torque, i, {0.0, 0.0, 0.0});
+          }
+          if (d2 > local_max) local_max = d2;
         }
-        if (ResetForces) {
-          store3(f, i, mass(i) * g);
-          if (Rotation) store3(torque, i, {0.0, 0.0, 0.0});
-        }
-        if (d2 > local_max) local_max = d2;
       },
       Kokkos::Max<double>(max_disp_sq));
   return max_disp_sq;
@@ -70,7 +100,13 @@ double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref, c
 // Second half kick, with the forces at the new positions.
 template <bool Rotation>
 void final_integrate(const Particles& p, double dt) {
-  Kokkos::parallel_for("kdem::final_integrate", Kokkos::RangePolicy<ExecSpace>(0, p.n), HalfKick<Rotation>(p, dt));
+  const HalfKick<Rotation> kick(p, dt);
+  const int n = p.n;
+  Kokkos::parallel_for(
+      "kdem::final_integrate", Kokkos::RangePolicy<ExecSpace>(0, KickChunk<Rotation>::count(n)), KOKKOS_LAMBDA(int c) {
+        const KickChunk<Rotation> chunk(kick, c, n);
+        for (int i = chunk.begin; i < chunk.end; ++i) chunk.kick(kick, i);
+      });
 }
 
 }  // namespace kdem

@@ -17,12 +17,16 @@ void add_wall_forces_and_final_integrate(const Particles& p, const WallView& wal
   const WallContactSum<WallFriction> wall_sum(p, walls, nwalls, wall_history, dt, update_history);
   const HalfKick<Rotation> kick(p, dt);
   auto near_walls = candidates.masks;
+  const int n = p.n;
   Kokkos::parallel_for(
       WallFriction ? "kdem::wall_forces<friction>+final_integrate" : "kdem::wall_forces<frictionless>+final_integrate",
-      Kokkos::RangePolicy<ExecSpace>(0, p.n), KOKKOS_LAMBDA(int i) {
-        const int near = near_walls(i);
-        if (near != 0) wall_sum(i, near);
-        kick(i);
+      Kokkos::RangePolicy<ExecSpace>(0, KickChunk<Rotation>::count(n)), KOKKOS_LAMBDA(int c) {
+        const KickChunk<Rotation> chunk(kick, c, n);  // factors of mass and radius only: the wall forces can come after
+        for (int i = chunk.begin; i < chunk.end; ++i) {
+          const int near = near_walls(i);
+          if (near != 0) wall_sum(i, near);
+          chunk.kick(kick, i);
+        }
       });
 }
 
