@@ -78,6 +78,9 @@ double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref, c
       Kokkos::RangePolicy<ExecSpace>(0, KickChunk<Rotation>::count(n)),
       KOKKOS_LAMBDA(int c, double& local_max) {
         const KickChunk<Rotation> chunk(kick, c, n);
+        // The chunk's largest displacement in a local: local_max is a reference, which the stores
+        // below might alias, so GCC reloaded and compared it in memory for every particle.
+        double chunk_max = local_max;
         for (int i = chunk.begin; i < chunk.end; ++i) {
           chunk.kick(kick, i);
           double d2 = 0.0;
@@ -90,8 +93,9 @@ double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref, c
             store3(f, i, mass(i) * g);
             if (Rotation) store3(torque, i, {0.0, 0.0, 0.0});
           }
-          if (d2 > local_max) local_max = d2;
+          if (d2 > chunk_max) chunk_max = d2;
         }
+        local_max = chunk_max;
       },
       Kokkos::Max<double>(max_disp_sq));
   return max_disp_sq;
