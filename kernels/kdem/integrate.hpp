@@ -35,9 +35,10 @@ struct HalfKick {
 
 // The particles [begin, end) of one chunk, with their kick factors computed up front in loops of
 // their own. One particle at a time, each kick waits on its two divisions; a chunk's divisions
-// vectorize, and the integration ran 19-26 % faster on the CPU (docs/performance.md, "The half
-// kicks' divisions by chunks"). On a GPU a chunk is one particle, so that consecutive threads
-// still kick consecutive particles. The factors are the same expressions, so the same bits.
+// vectorize, and both half steps ran 15-35 % faster on the CPU (docs/performance.md, "The
+// same-image shortcut and chunked half kicks"). On a GPU a chunk is one particle, so that
+// consecutive threads still kick consecutive particles. The factors are the same expressions, so
+// the same bits.
 template <bool Rotation>
 struct KickChunk {
   static constexpr int kSize = std::is_same<ExecSpace::memory_space, Kokkos::HostSpace>::value ? 32 : 1;
