@@ -216,10 +216,7 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
               }
             }
             const int j = a.pairs[2 * e];
-            // Most pairs are in the same image, where the shift is +0.0 on every axis: skipping
-            // it gives the same bits.
-            const int image = a.pairs[2 * e + 1];
-            const Vec3 del = image == Box::kCenterImage ? xi - get3(a.x, j) : bx.apply_image(xi - get3(a.x, j), image);
+            const Vec3 del = bx.apply_image(xi - get3(a.x, j), a.pairs[2 * e + 1]);
             const double rsq = dot(del, del);
             const double rj = a.radius[j];
             const double radsum = ri + rj;
