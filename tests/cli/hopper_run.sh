@@ -151,7 +151,11 @@ except ImportError:
     sys.exit(0)
 with h5py.File(os.path.join(d, "hopper.h5"), "r") as f:
     assert f.attrs["complete"] == 0 and f.attrs["interrupted"] == 1
-    assert f["replicas/replica_000"].attrs["complete"] == 0
+    # Which replica the signal lands in depends on the machine's speed (a faster build finished
+    # replica 0 within the 1.5 s): the replicas marked complete come first, and the one in
+    # progress is marked incomplete.
+    flags = [int(f["replicas"][k].attrs["complete"]) for k in sorted(f["replicas"])]
+    assert 0 in flags and flags == sorted(flags, reverse=True), flags
 print("interrupted output ok")
 PY
 # The interrupt left a checkpoint of the replica in progress: --resume finishes the study, bitwise
