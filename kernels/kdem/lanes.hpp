@@ -1,13 +1,20 @@
 #pragma once
 // Fixed-width SIMD lanes of doubles for CPU kernels (GCC/Clang vector extensions): W lanes per
-// register, W = 4 where AVX is enabled, else W = 2 (SSE2, every x86-64). Lane arithmetic is IEEE
+// register: W = 8 where AVX-512 is enabled, W = 4 with AVX, else W = 2 (SSE2, every x86-64). On
+// this project's AMD EPYC (CPU family 26, Zen 5) W = 8 made the colored sweep 10-13 % faster than
+// W = 4 on the 63k bed (docs/performance.md). Lane arithmetic is IEEE
 // per lane, so a kernel written on lanes gives the bits of the same scalar expressions.
 // Host code only: included where KDEM_CPU_LANES (kdem/types.hpp) is set, never in a device build.
 #include <immintrin.h>
 
 namespace kdem::lanes {
 
-#if defined(__AVX__)
+#if defined(__AVX512F__)
+constexpr int W = 8;
+typedef double D __attribute__((vector_size(64)));
+typedef long long M __attribute__((vector_size(64)));
+inline D sqrt(D a) { return (D)_mm512_sqrt_pd((__m512d)a); }
+#elif defined(__AVX__)
 constexpr int W = 4;
 typedef double D __attribute__((vector_size(32)));
 typedef long long M __attribute__((vector_size(32)));
