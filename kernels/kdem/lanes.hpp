@@ -13,7 +13,8 @@ namespace kdem::lanes {
 constexpr int W = 8;
 typedef double D __attribute__((vector_size(64)));
 typedef long long M __attribute__((vector_size(64)));
-inline D sqrt(D a) { return (D)_mm512_sqrt_pd((__m512d)a); }
+// The masked form with every lane selected: GCC 12's _mm512_sqrt_pd warns on its undefined source.
+inline D sqrt(D a) { return (D)_mm512_mask_sqrt_pd((__m512d)a, (__mmask8)0xff, (__m512d)a); }
 #elif defined(__AVX__)
 constexpr int W = 4;
 typedef double D __attribute__((vector_size(32)));
