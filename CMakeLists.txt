@@ -15,7 +15,9 @@ option(KDEM_NATIVE "Compile for this machine's CPU (-march=native: wider vectors
 if(KDEM_NATIVE)
   # No fused multiply-adds: they would change the round-off, and they bought nothing measurable
   # (docs/performance.md). So a native build gives the portable build's bits, only faster.
-  add_compile_options(-march=native -ffp-contract=off)
+  # GCC 12 tunes an unknown CPU for 256-bit vectors even where it has AVX-512 (this machine's Zen 5):
+  # asked for 512, the colored sweep is another 11-17 % faster, with the same bits (docs/performance.md).
+  add_compile_options(-march=native -ffp-contract=off -mprefer-vector-width=512)
 endif()
 option(KDEM_SANITIZE "Build kdem, its tests and benchmarks with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(KDEM_SANITIZE)
@@ -86,6 +88,11 @@ add_library(kdem_fits
 target_include_directories(kdem_fits PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(kdem_fits PRIVATE Eigen3::Eigen)
 target_compile_options(kdem_fits PRIVATE -Wall -Wextra)
+if(KDEM_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # Eigen's AVX-512 code trips GCC 12's false maybe-uninitialized warning on _mm512_undefined_pd
+  # inside its own intrinsic headers (GCC bug 105593, fixed in GCC 13).
+  target_compile_options(kdem_fits PRIVATE -Wno-maybe-uninitialized)
+endif()
 
 add_library(kdem_core
   src/kdem/h5_output.cpp
