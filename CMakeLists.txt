@@ -17,7 +17,14 @@ if(KDEM_NATIVE)
   # (docs/performance.md). So a native build gives the portable build's bits, only faster.
   # GCC 12 tunes an unknown CPU for 256-bit vectors even where it has AVX-512 (this machine's Zen 5):
   # asked for 512, the colored sweep is another 11-17 % faster, with the same bits (docs/performance.md).
-  add_compile_options(-march=native -ffp-contract=off -mprefer-vector-width=512)
+  # Where 512-bit code lowers the clock (older Intel server CPUs), configure with
+  # -DKDEM_PREFER_VECTOR_WIDTH=256.
+  set(KDEM_PREFER_VECTOR_WIDTH 512 CACHE STRING "Vector width GCC's own vectorization prefers in a native build")
+  set_property(CACHE KDEM_PREFER_VECTOR_WIDTH PROPERTY STRINGS 128 256 512 none)
+  if(NOT KDEM_PREFER_VECTOR_WIDTH MATCHES "^(128|256|512|none)$")
+    message(FATAL_ERROR "KDEM_PREFER_VECTOR_WIDTH = '${KDEM_PREFER_VECTOR_WIDTH}': allowed are 128, 256, 512 or none")
+  endif()
+  add_compile_options(-march=native -ffp-contract=off -mprefer-vector-width=${KDEM_PREFER_VECTOR_WIDTH})
 endif()
 option(KDEM_SANITIZE "Build kdem, its tests and benchmarks with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(KDEM_SANITIZE)
