@@ -97,7 +97,7 @@ target_link_libraries(kdem_fits PRIVATE Eigen3::Eigen)
 target_compile_options(kdem_fits PRIVATE -Wall -Wextra)
 if(KDEM_NATIVE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   # Eigen's AVX-512 code trips GCC 12's false maybe-uninitialized warning on _mm512_undefined_pd
-  # inside its own intrinsic headers (GCC bug 105593, fixed in GCC 13).
+  # inside its own intrinsic headers (GCC bug 105593, fixed in later releases).
   target_compile_options(kdem_fits PRIVATE -Wno-maybe-uninitialized)
 endif()
 

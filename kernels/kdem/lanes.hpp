@@ -1,7 +1,7 @@
 #pragma once
 // Fixed-width SIMD lanes of doubles for CPU kernels (GCC/Clang vector extensions): W lanes per
 // register: W = 8 where AVX-512 is enabled, W = 4 with AVX, else W = 2 (SSE2, every x86-64). On
-// this project's AMD EPYC (CPU family 26, Zen 5) W = 8 made the colored sweep 10-13 % faster than
+// this project's AMD EPYC (CPU family 26, Zen 5) W = 8 made the colored sweep 12-13 % faster than
 // W = 4 on the 63k bed (docs/performance.md). Lane arithmetic is IEEE
 // per lane, so a kernel written on lanes gives the bits of the same scalar expressions.
 // Host code only: included where KDEM_CPU_LANES (kdem/types.hpp) is set, never in a device build.
