@@ -48,8 +48,8 @@ struct Box {
   }
   // d - L n on each periodic axis: the same arithmetic, and so the same bits, as minimum_image.
   // Most pairs are in the same image, where the shift would be +0.0 on every axis: returning d as
-  // it is gives the same bits, without the decode and the box's lengths (the CPU sweep 4-7 %
-  // faster, docs/performance.md).
+  // it is gives the same bits, without the decode and the box's lengths (the CPU sweep 6-9 %
+  // faster on the 63k bed, 2-5 % on the 3k bed, docs/performance.md).
   KOKKOS_INLINE_FUNCTION Vec3 apply_image(Vec3 d, int code) const {
     if (code == kCenterImage) return d;
     if (periodic[0]) d.x -= (hi[0] - lo[0]) * static_cast<double>((code & 1023) - kImageLimit);
