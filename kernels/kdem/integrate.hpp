@@ -26,10 +26,12 @@ struct HalfKick {
   KOKKOS_INLINE_FUNCTION double dtfm(int i) const { return dtf / mass(i); }
   KOKKOS_INLINE_FUNCTION double dtirotate(int i) const { return dtfrotate / (radius(i) * radius(i) * mass(i)); }
 
+  // Through locals: stored axis by axis into the views, v (or omega) might alias f (or the torque)
+  // for all the compiler knows, so it reloaded each after every store. The same roundings (no
+  // contraction into fused multiply-adds, CMakeLists.txt), so the same bits.
   KOKKOS_INLINE_FUNCTION void kick(int i, double dtfm_i, double dtirotate_i) const {
-    for (int a = 0; a < 3; ++a) v(i, a) += dtfm_i * f(i, a);
-    if (Rotation)
-      for (int a = 0; a < 3; ++a) omega(i, a) += dtirotate_i * torque(i, a);
+    store3(v, i, load3(v, i) + dtfm_i * load3(f, i));
+    if (Rotation) store3(omega, i, load3(omega, i) + dtirotate_i * load3(torque, i));
   }
 };
 
@@ -84,12 +86,10 @@ double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref, c
         double chunk_max = local_max;
         for (int i = chunk.begin; i < chunk.end; ++i) {
           chunk.kick(kick, i);
-          double d2 = 0.0;
-          for (int a = 0; a < 3; ++a) {
-            x(i, a) += dt * v(i, a);
-            const double d = x(i, a) - x_ref(i, a);
-            d2 += d * d;
-          }
+          const Vec3 xi = load3(x, i) + dt * load3(v, i);  // locals, as in HalfKick::kick
+          store3(x, i, xi);
+          const Vec3 d = xi - load3(x_ref, i);
+          const double d2 = d.x * d.x + d.y * d.y + d.z * d.z;
           if (ResetForces) {
             store3(f, i, mass(i) * g);
             if (Rotation) store3(torque, i, {0.0, 0.0, 0.0});
