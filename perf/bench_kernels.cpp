@@ -33,6 +33,7 @@ struct Kernel {
   std::string what;
   std::function<void()> call;
   std::vector<double> seconds;
+  int steps = 1;  // steps per call: the figures printed are per step
 };
 
 double median(std::vector<double> v) {
@@ -146,6 +147,10 @@ int main(int argc, char** argv) {
 
     std::vector<Kernel> kernels;
     kernels.push_back({"step", "whole step (Simulation::step)", [&] { sim.step(); }, {}});
+    kernels.push_back({"step10", "10 calls of Simulation::step (per step), neighbour builds included as in run10",
+                       [&] { for (int k = 0; k < 10; ++k) sim.step(); }, {}, 10});
+    kernels.push_back({"run10", "10 steps in one Simulation::run (per step): neighbouring half steps joined",
+                       [&] { sim.run(10); }, {}, 10});
     kernels.push_back({"step_frictionless", "whole step, mu = 0: no history, no rotation",
                        [&] { sim_frictionless.step(); }, {}});
     kernels.push_back({"step_no_walls", "whole step without the floor: no wall kernel", [&] { sim_no_walls.step(); }, {}});
@@ -240,8 +245,8 @@ int main(int argc, char** argv) {
                 ExecSpace().concurrency(), ExecSpace::name(), reps);
     std::printf("%-16s %12s %12s %18s  %s\n", "kernel", "median [s]", "best [s]", "particle-steps/s", "what");
     for (const auto& k : kernels) {
-      const double med = median(k.seconds);
-      const double best = *std::min_element(k.seconds.begin(), k.seconds.end());
+      const double med = median(k.seconds) / k.steps;
+      const double best = *std::min_element(k.seconds.begin(), k.seconds.end()) / k.steps;
       std::printf("%-16s %12.4g %12.4g %18.4g  %s\n", k.name.c_str(), med, best, n / med, k.what.c_str());
     }
     if (stream_elements > 0)

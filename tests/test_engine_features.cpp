@@ -198,11 +198,13 @@ TEST_CASE("a gate wall holds a sphere while on and lets it fall when switched of
   CHECK(to_host(edge.particles()).x(0, 1) < 0.0);
 }
 
-// step() fuses the force reset into the first half step and the wall pass into the second; with
-// profiling on it runs every kernel on its own (to time it). Both must give the same bits, over
-// steps with neighbour rebuilds and spatial reorders, for each combination of particle and wall
-// friction (they select different fused kernels) and both pair kernels.
-TEST_CASE("the fused passes of a step give the bits of the kernels run one by one", "[engine][walls]") {
+// step() fuses the force reset into the first half step and the wall pass into the second; run()
+// also joins each step's second half to the next step's first; with profiling on, every kernel runs
+// on its own (to time it). All three must give the same bits, over steps with neighbour rebuilds
+// and spatial reorders, for each combination of particle and wall friction (they select different
+// fused kernels) and both pair kernels.
+TEST_CASE("the fused passes of a step, and steps joined by run(), give the bits of the kernels run one by one",
+          "[engine][walls]") {
   struct Friction {
     double particle_mu, wall_mu_scale;
   };
@@ -212,30 +214,41 @@ TEST_CASE("the fused passes of a step give the bits of the kernels run one by on
                       << (kernel == PairKernel::colored ? "colored" : "full list"));
   Simulation fused = test::frictional_pile(1, kernel, fr.particle_mu, fr.wall_mu_scale);
   Simulation one_by_one = test::frictional_pile(1, kernel, fr.particle_mu, fr.wall_mu_scale);
+  Simulation joined = test::frictional_pile(1, kernel, fr.particle_mu, fr.wall_mu_scale);
   one_by_one.set_profiling(true);
   fused.setup();
   one_by_one.setup();
+  joined.setup();
   const long builds_before = fused.neighbor_builds();
   for (int k = 0; k < 7000; ++k) {  // 7 ms of falling from rest: four rebuilds
     fused.step();
     one_by_one.step();
   }
+  // Runs of uneven lengths, across health checks (every 100 steps) and neighbour builds.
+  for (long steps : {1L, 2L, 97L, 1000L, 3L, 2897L, 3000L}) joined.run(steps);
+  REQUIRE(joined.step_count() == fused.step_count());
   INFO("neighbour builds " << builds_before << " -> " << fused.neighbor_builds());
   REQUIRE(fused.neighbor_builds() > builds_before + 2);  // rebuilds (with reorders) happened
   REQUIRE(fused.neighbor_builds() == one_by_one.neighbor_builds());
-  const HostParticles a = to_host(fused.particles()), b = to_host(one_by_one.particles());
-  REQUIRE(a.n == b.n);
-  long differing = 0;
+  REQUIRE(joined.neighbor_builds() == one_by_one.neighbor_builds());
+  const HostParticles b = to_host(one_by_one.particles());
   double max_speed = 0.0;
-  for (int i = 0; i < a.n; ++i) {
-    for (int c = 0; c < 3; ++c) {
-      differing += a.x(i, c) != b.x(i, c) || a.v(i, c) != b.v(i, c) || a.omega(i, c) != b.omega(i, c) ||
-                   a.f(i, c) != b.f(i, c) || a.torque(i, c) != b.torque(i, c);
-      max_speed = std::max(max_speed, std::fabs(a.v(i, c)));
-    }
-  }
+  for (int i = 0; i < b.n; ++i)
+    for (int c = 0; c < 3; ++c) max_speed = std::max(max_speed, std::fabs(b.v(i, c)));
   CHECK(max_speed > 1.0);  // the pile is still moving: the comparison sees dynamics
-  CHECK(differing == 0);
+  for (const Simulation* sim : {&fused, &joined}) {
+    INFO((sim == &fused ? "step() after step()" : "run()"));
+    const HostParticles a = to_host(sim->particles());
+    REQUIRE(a.n == b.n);
+    long differing = 0;
+    for (int i = 0; i < a.n; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        differing += a.x(i, c) != b.x(i, c) || a.v(i, c) != b.v(i, c) || a.omega(i, c) != b.omega(i, c) ||
+                     a.f(i, c) != b.f(i, c) || a.torque(i, c) != b.torque(i, c);
+      }
+    }
+    CHECK(differing == 0);
+  }
 }
 
 TEST_CASE("a box run stopped by Ctrl-C writes its files as of that step, marked incomplete", "[engine][cli]") {

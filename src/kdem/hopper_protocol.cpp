@@ -382,19 +382,28 @@ class ReplicaRunner {
   // --- stepping ----------------------------------------------------------------------------------
   long steps_for(double seconds) const { return std::lround(seconds / c_.dt); }
 
+  // Steps in runs up to the next removal, field sample or progress line, so that the engine joins
+  // the steps of each run (Simulation::run); the bits are those of stepping one at a time.
   void advance(long steps) {
-    for (long k = 0; k < steps; ++k) {
+    while (steps > 0) {
+      const long now = sim_->step_count();
+      long span = std::min<long>(steps, c_.remove_every - now % c_.remove_every);
+      if (fields_)
+        span = std::min<long>(span, c_.field_sample_every - (now - fields_start_step_) % c_.field_sample_every);
+      if (hooks_.progress) span = std::min<long>(span, kProgressEvery - now % kProgressEvery);
+      const int n = sim_->particles().n;  // constant within a span: particles leave only in remove_fallen
       try {
-        sim_->step();
+        sim_->run(span);
       } catch (const InstabilityError& e) {
         unstable(e);
       }
-      ++r_.steps;
-      ++steps_this_run_;
-      r_.particle_steps += sim_->particles().n;
+      steps -= span;
+      r_.steps += span;
+      steps_this_run_ += span;
+      r_.particle_steps += span * n;
       if (sim_->step_count() % c_.remove_every == 0) remove_fallen();
       if (fields_ && (sim_->step_count() - fields_start_step_) % c_.field_sample_every == 0) fields_->sample(*sim_);
-      if (hooks_.progress && sim_->step_count() % 1000 == 0) {
+      if (hooks_.progress && sim_->step_count() % kProgressEvery == 0) {
         ProgressInfo info;
         info.replica = r_.replica;
         info.phase = phase_;
@@ -405,6 +414,7 @@ class ReplicaRunner {
       }
     }
   }
+  static constexpr long kProgressEvery = 1000;
 
   // The end of a sampling interval inside a looping phase: the only place where the state is
   // complete (no half-done interval), so checkpoints are taken, and interrupts honoured, here.

@@ -108,6 +108,28 @@ std::unique_ptr<RunCheckpoint> checkpoint_to_resume(const SceneConfig& c, const 
   return k;
 }
 
+// The last step of a run that starts at step `first`: the first step after which the loop has
+// something to do (a thermo line, a snapshot, the requested stop, the run's end), the step before
+// the next wall toggle is due (it is due at the start of the first step s with toggle_time <=
+// sim.time() there, the test the loop makes), and at most 100 steps on.
+long last_step_of_run(long first, long steps, long thermo_every, long snapshot_every, long stop_after_step,
+                      double toggle_time, const Simulation& sim) {
+  long last = std::min(steps, first + 99);
+  last = std::min(last, (first + thermo_every - 1) / thermo_every * thermo_every);
+  if (snapshot_every > 0) last = std::min(last, (first + snapshot_every - 1) / snapshot_every * snapshot_every);
+  if (stop_after_step >= first) last = std::min(last, stop_after_step);
+  if (toggle_time >= 0.0) {
+    // Step k starts at time (k - 1) dt, as sim.time() says: stop before the first such k that toggles.
+    const double dt = sim.settings().dt;
+    for (long k = first + 1; k <= last; ++k)
+      if (toggle_time <= static_cast<double>(k - 1) * dt) {
+        last = k - 1;
+        break;
+      }
+  }
+  return last;
+}
+
 }  // namespace
 
 RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
@@ -191,7 +213,17 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
       sim.set_wall_active(w, !sim.walls()[w].active);
       ++next_toggle;
     }
-    sim.step();
+    // Steps k..last in one run, which joins neighbouring half steps (Simulation::run) with the bits
+    // of stepping one by one. A run ends where anything below is due, and after 100 steps (a few
+    // milliseconds to a second), so that signals, checkpoints and progress are still looked at
+    // often; a signal already waiting ends the run after this one step.
+    const long last =
+        interrupt_requested()
+            ? k
+            : last_step_of_run(k, c.steps, c.thermo_every, c.snapshot_every, o.stop_after_step,
+                               next_toggle < toggles.size() ? toggles[next_toggle].time : -1.0, sim);
+    sim.run(last - k + 1);
+    k = last;
     done = k;
     // A signal at the last step ends nothing early.
     interrupted = (interrupt_requested() || k == o.stop_after_step) && k < c.steps;

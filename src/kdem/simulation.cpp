@@ -1,12 +1,14 @@
 #include "kdem/simulation.hpp"
 
 #include <Kokkos_Timer.hpp>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 #include "kdem/health.hpp"
 #include "kdem/integrate.hpp"
+#include "kdem/integrate_joined.hpp"
 #include "kdem/integrate_walls.hpp"
 #include "kdem/pair_forces.hpp"
 #include "kdem/particle_extent.hpp"
@@ -189,32 +191,44 @@ void Simulation::setup() {
 
 void Simulation::evaluate_forces() { compute_forces(false); }
 
-void Simulation::step() {
+// Unless kernels are timed one by one, the force reset rides in the first half step (for the
+// colored sweep, which adds into f) and the wall pass in the second: two passes over the particles
+// and two parallel regions fewer per step, with the same bits.
+bool Simulation::fused_passes() const { return !profile_; }
+
+bool Simulation::reset_in_first_half() const {
+  return fused_passes() && pair_kernel_ == PairKernel::colored;
+}
+
+bool Simulation::walls_in_second_half() const { return fused_passes() && any_wall_active_; }
+
+double Simulation::first_half_step() {
   const bool rotation = friction_ || wall_friction_;
-  // Unless kernels are timed one by one, the force reset rides in the first half step (for the
-  // colored sweep, which adds into f) and the wall pass in the second: two passes over the particles
-  // and two parallel regions fewer per step, with the same bits.
-  const bool fuse = !profile_;
-  const ForceStart start =
-      fuse && pair_kernel_ == PairKernel::colored ? ForceStart::already_reset : ForceStart::reset;
-  const bool reset_in_kick = start == ForceStart::already_reset;
+  const bool reset = reset_in_first_half();
   Kokkos::Timer timer;
   const Vec3View& x_ref = list_.x_at_build;
-  const double max_d2 =
-      rotation ? (reset_in_kick ? initial_integrate<true, true>(p_, s_.dt, x_ref, s_.gravity)
-                                : initial_integrate<true>(p_, s_.dt, x_ref))
-               : (reset_in_kick ? initial_integrate<false, true>(p_, s_.dt, x_ref, s_.gravity)
-                                : initial_integrate<false>(p_, s_.dt, x_ref));
+  const double max_d2 = rotation ? (reset ? initial_integrate<true, true>(p_, s_.dt, x_ref, s_.gravity)
+                                          : initial_integrate<true>(p_, s_.dt, x_ref))
+                                 : (reset ? initial_integrate<false, true>(p_, s_.dt, x_ref, s_.gravity)
+                                          : initial_integrate<false>(p_, s_.dt, x_ref));
   if (profile_) times_.integrate += timer.seconds();  // the reduction already synchronised
+  return max_d2;
+}
+
+void Simulation::forces_after_drift(double max_disp_sq) {
   const double half_skin = 0.5 * s_.skin;
-  if (max_d2 > half_skin * half_skin) {
+  if (max_disp_sq > half_skin * half_skin) {
     const bool reorder = s_.reorder_every > 0 && (list_.builds % s_.reorder_every) == 0;
     rebuild_neighbors(reorder);  // permutes f and torque with the particles: a reset stays a reset
   }
-  const bool walls_in_kick = fuse && any_wall_active_;
-  compute_forces(true, start, !walls_in_kick);
-  timer.reset();
-  if (walls_in_kick) {
+  const ForceStart start = reset_in_first_half() ? ForceStart::already_reset : ForceStart::reset;
+  compute_forces(true, start, !walls_in_second_half());
+}
+
+void Simulation::second_half_step() {
+  const bool rotation = friction_ || wall_friction_;
+  Kokkos::Timer timer;
+  if (walls_in_second_half()) {
     const int nw = refresh_wall_candidates();
     if (wall_friction_)
       add_wall_forces_and_final_integrate<true, true>(p_, walls_, nw, wall_candidates_, wall_history_, s_.dt, true);
@@ -231,12 +245,54 @@ void Simulation::step() {
     Kokkos::fence();
     times_.integrate += timer.seconds();
   }
+}
+
+double Simulation::second_half_and_next_first_half() {
+  const bool rotation = friction_ || wall_friction_;
+  const bool with_walls = walls_in_second_half();
+  const int nw = with_walls ? refresh_wall_candidates() : 0;
+  const bool reset = reset_in_first_half();
+  const Vec3View& x_ref = list_.x_at_build;
+  if (with_walls && wall_friction_)
+    return finish_step_and_start_next<true, true>(p_, true, walls_, nw, wall_candidates_, wall_history_, s_.dt, x_ref,
+                                                  reset, s_.gravity);
+  if (rotation)
+    return finish_step_and_start_next<true, false>(p_, with_walls, walls_, nw, wall_candidates_, wall_history_, s_.dt,
+                                                   x_ref, reset, s_.gravity);
+  return finish_step_and_start_next<false, false>(p_, with_walls, walls_, nw, wall_candidates_, wall_history_, s_.dt,
+                                                  x_ref, reset, s_.gravity);
+}
+
+void Simulation::step() {
+  forces_after_drift(first_half_step());
+  second_half_step();
   ++step_;
   if (s_.health_every > 0 && step_ % s_.health_every == 0) check_health();
 }
 
+// Steps in runs that end where a health check is due. Inside a run, the second half of each step
+// and the first half of the next share one pass (integrate_joined.hpp): the same operations on each
+// particle in the same order, so the same bits as step() after step(). Timed kernel by kernel
+// (profiling), the halves stay apart.
 void Simulation::run(long steps) {
-  for (long k = 0; k < steps; ++k) step();
+  if (!fused_passes()) {
+    for (long k = 0; k < steps; ++k) step();
+    return;
+  }
+  while (steps > 0) {
+    long joined = steps;
+    if (s_.health_every > 0) joined = std::min<long>(joined, s_.health_every - step_ % s_.health_every);
+    forces_after_drift(first_half_step());
+    for (long k = 1; k < joined; ++k) {
+      const double max_d2 = second_half_and_next_first_half();
+      ++step_;
+      forces_after_drift(max_d2);
+    }
+    second_half_step();
+    ++step_;
+    steps -= joined;
+    if (s_.health_every > 0 && step_ % s_.health_every == 0) check_health();
+  }
 }
 
 void Simulation::permute(const IntView& order) {

@@ -60,6 +60,7 @@ class Simulation {
   // Builds the neighbour list and evaluates forces without advancing the history (LAMMPS's setup).
   void setup();
   void step();
+  // steps steps, with the bits of as many step() calls (health checks included), in fewer passes.
   void run(long steps);
 
   // Forces a neighbour rebuild now (optionally with a spatial reorder), as after a restart.
@@ -133,6 +134,16 @@ class Simulation {
   int refresh_wall_candidates();  // finds them again after a rebuild or a wall toggle; returns the wall count
   void recenter_far_particles();
   void build_list();  // cells, Verlet list (history carried) and slab coloring for the current positions
+  // The parts of a step: the first half kick and drift (returning the largest squared displacement
+  // since the last build), the neighbour check and forces, the second half kick; and the second
+  // half joined to the next step's first (Simulation::run).
+  bool fused_passes() const;
+  bool reset_in_first_half() const;
+  bool walls_in_second_half() const;
+  double first_half_step();
+  void forces_after_drift(double max_disp_sq);
+  void second_half_step();
+  double second_half_and_next_first_half();
 
   EngineSettings s_;
   Particles p_;

@@ -1,0 +1,79 @@
+#pragma once
+// The seam between two velocity-Verlet steps in one pass over the particles: the end of step n (wall
+// forces, second half kick) and the start of step n+1 (first half kick, drift, displacement check,
+// force reset). Each particle's operations are those of add_wall_forces_and_final_integrate (or
+// final_integrate) followed by initial_integrate, in that order, so the bits are the same; what is
+// saved is one parallel region and one sweep of memory per step, and the kick factors' divisions,
+// which both kicks share. Simulation::run uses it between the steps of a run, where nothing looks
+// at the velocities of the completed step.
+#include "kdem/integrate.hpp"
+#include "kdem/walls.hpp"
+
+namespace kdem {
+
+// Returns the largest squared displacement since x_ref after the drift of step n+1, as
+// initial_integrate does. Without walls (with_walls false) the candidates are never read; with
+// reset_forces, f restarts at m g and (with Rotation) the torque at zero, as in
+// initial_integrate<Rotation, true>.
+template <bool Rotation, bool WallFriction>
+double finish_step_and_start_next(const Particles& p, bool with_walls, const WallView& walls, int nwalls,
+                                  const WallCandidates& candidates, const HistoryView& wall_history, double dt,
+                                  const Vec3View& x_ref, bool reset_forces, const Vec3& gravity) {
+  static_assert(Rotation || !WallFriction, "wall friction turns the particles: rotation is integrated");
+  const WallContactSum<WallFriction> wall_sum(p, walls, nwalls, wall_history, dt, true);
+  const HalfKick<Rotation> kick(p, dt);
+  auto near_walls = candidates.masks;
+  const int n = p.n;
+  auto x = p.x;
+  auto v = p.v;
+  auto f = p.f;
+  auto torque = p.torque;
+  auto omega = p.omega;
+  auto mass = p.mass;
+  const Vec3 g = gravity;
+  double max_disp_sq = 0.0;
+  Kokkos::parallel_reduce(
+      WallFriction ? "kdem::finish_step_and_start_next<wall friction>" : "kdem::finish_step_and_start_next",
+      Kokkos::RangePolicy<ExecSpace>(0, KickChunk<Rotation>::count(n)),
+      KOKKOS_LAMBDA(int c, double& local_max) {
+        const KickChunk<Rotation> chunk(kick, c, n);  // factors of mass and radius only: shared by both kicks
+        double chunk_max = local_max;  // in a local, as in initial_integrate
+        for (int i = chunk.begin; i < chunk.end; ++i) {
+          if (with_walls) {
+            const int near = near_walls(i);
+            if (near != 0) wall_sum(i, near);
+          }
+          // Both kicks and the drift on locals, in the order of the separate passes (the same
+          // roundings: no contraction into fused multiply-adds, CMakeLists.txt): the compiler
+          // cannot keep v in registers across stores into the views, which might alias it.
+          const double dtfm = chunk.dtfm[i - chunk.begin];
+          const Vec3 fi = load3(f, i);
+          Vec3 vi = load3(v, i);
+          vi = vi + dtfm * fi;  // the second half kick of step n
+          vi = vi + dtfm * fi;  // the first half kick of step n+1, with the same force
+          store3(v, i, vi);
+          if (Rotation) {
+            const double dtir = chunk.dtirotate[i - chunk.begin];
+            const Vec3 ti = load3(torque, i);
+            Vec3 wi = load3(omega, i);
+            wi = wi + dtir * ti;
+            wi = wi + dtir * ti;
+            store3(omega, i, wi);
+          }
+          const Vec3 xi = load3(x, i) + dt * vi;
+          store3(x, i, xi);
+          const Vec3 d = xi - load3(x_ref, i);
+          const double d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+          if (reset_forces) {
+            store3(f, i, mass(i) * g);
+            if (Rotation) store3(torque, i, {0.0, 0.0, 0.0});
+          }
+          if (d2 > chunk_max) chunk_max = d2;
+        }
+        local_max = chunk_max;
+      },
+      Kokkos::Max<double>(max_disp_sq));
+  return max_disp_sq;
+}
+
+}  // namespace kdem
