@@ -33,6 +33,18 @@ struct HalfKick {
     store3(v, i, load3(v, i) + dtfm_i * load3(f, i));
     if (Rotation) store3(omega, i, load3(omega, i) + dtirotate_i * load3(torque, i));
   }
+  // Two half kicks with the same force (the end of one step and the start of the next, in the
+  // joined pass of integrate_joined.hpp): the roundings of kick() twice. Returns the new v.
+  KOKKOS_INLINE_FUNCTION Vec3 kick_twice(int i, double dtfm_i, double dtirotate_i) const {
+    const Vec3 fi = load3(f, i);
+    const Vec3 vi = (load3(v, i) + dtfm_i * fi) + dtfm_i * fi;
+    store3(v, i, vi);
+    if (Rotation) {
+      const Vec3 ti = load3(torque, i);
+      store3(omega, i, (load3(omega, i) + dtirotate_i * ti) + dtirotate_i * ti);
+    }
+    return vi;
+  }
 };
 
 // The particles [begin, end) of one chunk, with their kick factors computed up front in loops of
@@ -60,6 +72,32 @@ struct KickChunk {
   }
 };
 
+// The drift after a first half kick, the squared displacement since x_ref (the positions at the
+// last neighbour build), and the reset f = m g, torque = 0 that starts the next force evaluation.
+// Shared by initial_integrate and the joined pass (integrate_joined.hpp), so both give the same bits.
+template <bool Rotation>
+struct DriftAndReset {
+  Vec3View x, x_ref, f, torque;
+  ScalarView mass;
+  double dt;
+  Vec3 g;
+
+  DriftAndReset(const Particles& p, double step, const Vec3View& ref, const Vec3& gravity)
+      : x(p.x), x_ref(ref), f(p.f), torque(p.torque), mass(p.mass), dt(step), g(gravity) {}
+
+  // Moves particle i by dt v_i (its kicked velocity, in a local: see HalfKick::kick).
+  KOKKOS_INLINE_FUNCTION double drift(int i, const Vec3& v_i) const {
+    const Vec3 xi = load3(x, i) + dt * v_i;
+    store3(x, i, xi);
+    const Vec3 d = xi - load3(x_ref, i);
+    return d.x * d.x + d.y * d.y + d.z * d.z;
+  }
+  KOKKOS_INLINE_FUNCTION void reset(int i) const {
+    store3(f, i, mass(i) * g);
+    if (Rotation) store3(torque, i, {0.0, 0.0, 0.0});
+  }
+};
+
 // First half kick and drift. Returns the largest squared displacement since x_ref (the positions
 // at the last neighbour build), fused in so the rebuild check costs no extra pass over memory.
 // With ResetForces, each particle's force then restarts at m g (and, with Rotation, its torque at
@@ -68,13 +106,9 @@ struct KickChunk {
 template <bool Rotation, bool ResetForces = false>
 double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref, const Vec3& gravity = {0.0, 0.0, 0.0}) {
   const HalfKick<Rotation> kick(p, dt);  // kick, then drift: the bits of doing them axis by axis
+  const DriftAndReset<Rotation> drift(p, dt, x_ref, gravity);
   const int n = p.n;
-  auto x = p.x;
   auto v = p.v;
-  auto f = p.f;
-  auto torque = p.torque;
-  auto mass = p.mass;
-  const Vec3 g = gravity;
   double max_disp_sq = 0.0;
   Kokkos::parallel_reduce(
       ResetForces ? "kdem::initial_integrate+reset_forces" : "kdem::initial_integrate",
@@ -86,14 +120,8 @@ double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref, c
         double chunk_max = local_max;
         for (int i = chunk.begin; i < chunk.end; ++i) {
           chunk.kick(kick, i);
-          const Vec3 xi = load3(x, i) + dt * load3(v, i);  // locals, as in HalfKick::kick
-          store3(x, i, xi);
-          const Vec3 d = xi - load3(x_ref, i);
-          const double d2 = d.x * d.x + d.y * d.y + d.z * d.z;
-          if (ResetForces) {
-            store3(f, i, mass(i) * g);
-            if (Rotation) store3(torque, i, {0.0, 0.0, 0.0});
-          }
+          const double d2 = drift.drift(i, load3(v, i));
+          if (ResetForces) drift.reset(i);
           if (d2 > chunk_max) chunk_max = d2;
         }
         local_max = chunk_max;

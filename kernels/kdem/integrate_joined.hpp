@@ -22,15 +22,9 @@ double finish_step_and_start_next(const Particles& p, bool with_walls, const Wal
   static_assert(Rotation || !WallFriction, "wall friction turns the particles: rotation is integrated");
   const WallContactSum<WallFriction> wall_sum(p, walls, nwalls, wall_history, dt, true);
   const HalfKick<Rotation> kick(p, dt);
+  const DriftAndReset<Rotation> drift(p, dt, x_ref, gravity);
   auto near_walls = candidates.masks;
   const int n = p.n;
-  auto x = p.x;
-  auto v = p.v;
-  auto f = p.f;
-  auto torque = p.torque;
-  auto omega = p.omega;
-  auto mass = p.mass;
-  const Vec3 g = gravity;
   double max_disp_sq = 0.0;
   Kokkos::parallel_reduce(
       WallFriction ? "kdem::finish_step_and_start_next<wall friction>" : "kdem::finish_step_and_start_next",
@@ -43,31 +37,11 @@ double finish_step_and_start_next(const Particles& p, bool with_walls, const Wal
             const int near = near_walls(i);
             if (near != 0) wall_sum(i, near);
           }
-          // Both kicks and the drift on locals, in the order of the separate passes (the same
-          // roundings: no contraction into fused multiply-adds, CMakeLists.txt): the compiler
-          // cannot keep v in registers across stores into the views, which might alias it.
-          const double dtfm = chunk.dtfm[i - chunk.begin];
-          const Vec3 fi = load3(f, i);
-          Vec3 vi = load3(v, i);
-          vi = vi + dtfm * fi;  // the second half kick of step n
-          vi = vi + dtfm * fi;  // the first half kick of step n+1, with the same force
-          store3(v, i, vi);
-          if (Rotation) {
-            const double dtir = chunk.dtirotate[i - chunk.begin];
-            const Vec3 ti = load3(torque, i);
-            Vec3 wi = load3(omega, i);
-            wi = wi + dtir * ti;
-            wi = wi + dtir * ti;
-            store3(omega, i, wi);
-          }
-          const Vec3 xi = load3(x, i) + dt * vi;
-          store3(x, i, xi);
-          const Vec3 d = xi - load3(x_ref, i);
-          const double d2 = d.x * d.x + d.y * d.y + d.z * d.z;
-          if (reset_forces) {
-            store3(f, i, mass(i) * g);
-            if (Rotation) store3(torque, i, {0.0, 0.0, 0.0});
-          }
+          // The second half kick of step n, then the first of step n+1 with the same force.
+          const int k = i - chunk.begin;
+          const Vec3 vi = kick.kick_twice(i, chunk.dtfm[k], Rotation ? chunk.dtirotate[k] : 0.0);
+          const double d2 = drift.drift(i, vi);
+          if (reset_forces) drift.reset(i);
           if (d2 > chunk_max) chunk_max = d2;
         }
         local_max = chunk_max;
