@@ -214,9 +214,9 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
       ++next_toggle;
     }
     // Steps k..last in one run, which joins neighbouring half steps (Simulation::run) with the bits
-    // of stepping one by one. A run ends where anything below is due, and after 100 steps (a few
-    // milliseconds to a second), so that signals, checkpoints and progress are still looked at
-    // often; a signal already waiting ends the run after this one step.
+    // of stepping one by one. A run ends where anything below is due, and after 100 steps (0.25 s
+    // for 60,000 particles on 2 cores), so that signals, checkpoints and progress are still looked
+    // at often; a signal already waiting ends the run after this one step.
     const long last =
         interrupt_requested()
             ? k
