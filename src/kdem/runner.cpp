@@ -113,14 +113,13 @@ std::unique_ptr<RunCheckpoint> checkpoint_to_resume(const SceneConfig& c, const 
 // the next wall toggle is due (it is due at the start of the first step s with toggle_time <=
 // sim.time() there, the test the loop makes), and at most 100 steps on.
 long last_step_of_run(long first, long steps, long thermo_every, long snapshot_every, long stop_after_step,
-                      double toggle_time, const Simulation& sim) {
+                      double toggle_time, double dt) {
   long last = std::min(steps, first + 99);
   last = std::min(last, (first + thermo_every - 1) / thermo_every * thermo_every);
   if (snapshot_every > 0) last = std::min(last, (first + snapshot_every - 1) / snapshot_every * snapshot_every);
   if (stop_after_step >= first) last = std::min(last, stop_after_step);
   if (toggle_time >= 0.0) {
     // Step k starts at time (k - 1) dt, as sim.time() says: stop before the first such k that toggles.
-    const double dt = sim.settings().dt;
     for (long k = first + 1; k <= last; ++k)
       if (toggle_time <= static_cast<double>(k - 1) * dt) {
         last = k - 1;
@@ -221,7 +220,7 @@ RunResult run_scene(const SceneConfig& c, const RunOptions& o) {
         interrupt_requested()
             ? k
             : last_step_of_run(k, c.steps, c.thermo_every, c.snapshot_every, o.stop_after_step,
-                               next_toggle < toggles.size() ? toggles[next_toggle].time : -1.0, sim);
+                               next_toggle < toggles.size() ? toggles[next_toggle].time : -1.0, settings.dt);
     sim.run(last - k + 1);
     k = last;
     done = k;
