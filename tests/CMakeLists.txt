@@ -33,7 +33,8 @@ add_executable(kdem_tests
   test_child_processes.cpp
   test_engine_state.cpp
   test_lammps_hopper_parity.cpp
-  test_stability.cpp)
+  test_stability.cpp
+  test_wall_balanced_blocks.cpp)
 target_include_directories(kdem_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}
                                              ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(kdem_tests PRIVATE kdem_core kdem_test_golden)

@@ -7,6 +7,7 @@
 // which both kicks share. Simulation::run uses it between the steps of a run, where nothing looks
 // at the velocities of the completed step.
 #include "kdem/integrate.hpp"
+#include "kdem/wall_balanced_blocks.hpp"
 #include "kdem/walls.hpp"
 
 namespace kdem {
@@ -25,26 +26,30 @@ double finish_step_and_start_next(const Particles& p, bool with_walls, const Wal
   const DriftAndReset<Rotation> drift(p, dt, x_ref, gravity);
   auto near_walls = candidates.masks;
   const int n = p.n;
+  const ChunkBlocks blocks =
+      wall_balanced_blocks(KickChunk<Rotation>::count(n), KickChunk<Rotation>::kSize, n, with_walls, candidates);
   double max_disp_sq = 0.0;
   Kokkos::parallel_reduce(
       WallFriction ? "kdem::finish_step_and_start_next<wall friction>" : "kdem::finish_step_and_start_next",
-      Kokkos::RangePolicy<ExecSpace>(0, KickChunk<Rotation>::count(n)),
-      KOKKOS_LAMBDA(int c, double& local_max) {
-        const KickChunk<Rotation> chunk(kick, c, n);  // factors of mass and radius only: shared by both kicks
-        double chunk_max = local_max;  // in a local, as in initial_integrate
-        for (int i = chunk.begin; i < chunk.end; ++i) {
-          if (with_walls) {
-            const int near = near_walls(i);
-            if (near != 0) wall_sum(i, near);
+      Kokkos::RangePolicy<ExecSpace>(0, blocks.count),
+      KOKKOS_LAMBDA(int b, double& local_max) {
+        double block_max = local_max;  // in a local, as in initial_integrate
+        for (int c = blocks.begin(b); c < blocks.end(b); ++c) {
+          const KickChunk<Rotation> chunk(kick, c, n);  // factors of mass and radius only: shared by both kicks
+          for (int i = chunk.begin; i < chunk.end; ++i) {
+            if (with_walls) {
+              const int near = near_walls(i);
+              if (near != 0) wall_sum(i, near);
+            }
+            // The second half kick of step n, then the first of step n+1 with the same force.
+            const int k = i - chunk.begin;
+            const Vec3 vi = kick.kick_twice(i, chunk.dtfm[k], Rotation ? chunk.dtirotate[k] : 0.0);
+            const double d2 = drift.drift(i, vi);
+            if (reset_forces) drift.reset(i);
+            if (d2 > block_max) block_max = d2;
           }
-          // The second half kick of step n, then the first of step n+1 with the same force.
-          const int k = i - chunk.begin;
-          const Vec3 vi = kick.kick_twice(i, chunk.dtfm[k], Rotation ? chunk.dtirotate[k] : 0.0);
-          const double d2 = drift.drift(i, vi);
-          if (reset_forces) drift.reset(i);
-          if (d2 > chunk_max) chunk_max = d2;
         }
-        local_max = chunk_max;
+        local_max = block_max;
       },
       Kokkos::Max<double>(max_disp_sq));
   return max_disp_sq;

@@ -5,6 +5,7 @@
 // bit for bit, with one parallel region and one sweep of memory instead of two. On a few thousand
 // particles over two threads a region's start and join is a sizeable part of a step.
 #include "kdem/integrate.hpp"
+#include "kdem/wall_balanced_blocks.hpp"
 #include "kdem/walls.hpp"
 
 namespace kdem {
@@ -18,14 +19,18 @@ void add_wall_forces_and_final_integrate(const Particles& p, const WallView& wal
   const HalfKick<Rotation> kick(p, dt);
   auto near_walls = candidates.masks;
   const int n = p.n;
+  const ChunkBlocks blocks =
+      wall_balanced_blocks(KickChunk<Rotation>::count(n), KickChunk<Rotation>::kSize, n, true, candidates);
   Kokkos::parallel_for(
       WallFriction ? "kdem::wall_forces<friction>+final_integrate" : "kdem::wall_forces<frictionless>+final_integrate",
-      Kokkos::RangePolicy<ExecSpace>(0, KickChunk<Rotation>::count(n)), KOKKOS_LAMBDA(int c) {
-        const KickChunk<Rotation> chunk(kick, c, n);  // factors of mass and radius only: the wall forces can come after
-        for (int i = chunk.begin; i < chunk.end; ++i) {
-          const int near = near_walls(i);
-          if (near != 0) wall_sum(i, near);
-          chunk.kick(kick, i);
+      Kokkos::RangePolicy<ExecSpace>(0, blocks.count), KOKKOS_LAMBDA(int b) {
+        for (int c = blocks.begin(b); c < blocks.end(b); ++c) {
+          const KickChunk<Rotation> chunk(kick, c, n);  // factors of mass and radius only: the walls can come after
+          for (int i = chunk.begin; i < chunk.end; ++i) {
+            const int near = near_walls(i);
+            if (near != 0) wall_sum(i, near);
+            chunk.kick(kick, i);
+          }
         }
       });
 }

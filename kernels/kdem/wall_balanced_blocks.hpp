@@ -1,0 +1,75 @@
+#pragma once
+// The chunks of a pass that adds wall forces and kicks (integrate_walls.hpp, integrate_joined.hpp),
+// cut into one block per CPU thread of equal estimated cost. A static schedule gives each thread an
+// equal count of particles, but a wall candidate costs several times a particle in the open, and
+// the cell order puts them together: the floor of a bed, or the narrow bottom of a hopper with its
+// gate, lies in the first thread's share. There the first of two threads did 1.6 (hopper) to 1.75
+// (bed) times the second's work in this pass while the second waited (docs/performance.md, "Whole
+// rounds of colors, and wall passes cut by cost").
+//
+// Only which thread does which chunk changes: every chunk is still done whole, in order, by one
+// thread, and the particles of these passes are independent, so the bits are the same. On a GPU each
+// block is one chunk of one particle, as before.
+#include <algorithm>
+#include <type_traits>
+
+#include "kdem/types.hpp"
+#include "kdem/walls.hpp"
+
+namespace kdem {
+
+// What a wall candidate costs in these passes beyond a particle without a wall near, in such
+// particles. From the profile of the joined pass on the 3,000-particle bed (perf samples per thread,
+// equal particle counts, then blocks cut with an extra cost of 3): 2.4.
+constexpr double kWallCandidateExtraCost = 2.4;
+
+struct ChunkBlocks {
+  static constexpr int kMaxBlocks = 256;
+  int count = 0;                // blocks: iterations of the policy
+  bool one_chunk_each = true;   // on a GPU, or with more threads than kMaxBlocks
+  int first[kMaxBlocks + 1] = {};  // block b holds chunks [first[b], first[b + 1])
+
+  KOKKOS_INLINE_FUNCTION int begin(int b) const { return one_chunk_each ? b : first[b]; }
+  KOKKOS_INLINE_FUNCTION int end(int b) const { return one_chunk_each ? b + 1 : first[b + 1]; }
+};
+
+// chunks chunks of chunk_size particles (the last may be short) over n particles; with_walls false
+// (the candidates are not read) cuts blocks of equal particle counts.
+inline ChunkBlocks wall_balanced_blocks(int chunks, int chunk_size, int n, bool with_walls,
+                                        const WallCandidates& candidates) {
+  ChunkBlocks blocks;
+  const bool host = std::is_same<ExecSpace::memory_space, Kokkos::HostSpace>::value;
+  const int threads = host ? ExecSpace().concurrency() : 0;
+  if (!host || threads < 1 || threads > ChunkBlocks::kMaxBlocks) {
+    blocks.count = chunks;
+    return blocks;
+  }
+  const int* cand = candidates.particles.data();  // ascending particle indices, host memory
+  const int ncand = with_walls ? candidates.count : 0;
+  // Cost of the chunks before chunk c: its particles, plus the extra of its candidates.
+  auto cost_before = [&](int c) {
+    const int i = std::min(n, c * chunk_size);
+    const long below = std::lower_bound(cand, cand + ncand, i) - cand;
+    return static_cast<double>(i) + kWallCandidateExtraCost * static_cast<double>(below);
+  };
+  const double total = cost_before(chunks);
+  blocks.one_chunk_each = false;
+  blocks.count = threads;
+  blocks.first[0] = 0;
+  for (int b = 1; b < threads; ++b) {
+    const double target = total * b / threads;
+    int lo = blocks.first[b - 1], hi = chunks;  // the first c with cost_before(c) >= target
+    while (lo < hi) {
+      const int mid = lo + (hi - lo) / 2;
+      if (cost_before(mid) < target)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    blocks.first[b] = lo;
+  }
+  blocks.first[threads] = chunks;
+  return blocks;
+}
+
+}  // namespace kdem
