@@ -160,7 +160,7 @@ int main(int argc, char** argv) {
     CellList cells_copy;
     NeighborList list_copy;
     list_copy.skin = s.skin;
-    const CellGrid grid_copy = sim.cell_grid();
+    const CellGrid grid_copy = make_cell_grid(s.box, 2.0 * sim.max_radius() + s.skin, 2L * n + 1024);
     kernels.push_back({"neighbor", "cells + Verlet list, history carried", [&] {
                          cells_copy.build(p_copy, s.box, grid_copy);
                          build_neighbor_list(list_copy, p_copy, s.box, cells_copy, true);

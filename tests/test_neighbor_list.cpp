@@ -17,7 +17,6 @@ struct Case {
   double box;
   std::array<bool, 3> periodic;
   double skin;
-  int slab_multiple = 1;
 };
 
 void check_case(const Case& c, uint64_t seed) {
@@ -39,7 +38,7 @@ void check_case(const Case& c, uint64_t seed) {
   }
   const double cutoff = 2 * 0.055 + c.skin;
   CellList cells;
-  cells.build(p, box, make_cell_grid(box, cutoff, 4L * c.n + 64, c.slab_multiple));
+  cells.build(p, box, make_cell_grid(box, cutoff, 4L * c.n + 64));
   NeighborList list;
   list.skin = c.skin;
   list.capacity = 1;  // forces growth
@@ -95,34 +94,4 @@ TEST_CASE("neighbour list equals brute force: thin periodic layer (fewer than 3 
 
 TEST_CASE("neighbour list equals brute force: mixed periodicity", "[neighbor]") {
   check_case({700, 1.1, {true, false, true}, 0.03}, 4);
-}
-
-TEST_CASE("a periodic slab axis gets whole rounds of the colored sweep's three colors", "[neighbor]") {
-  // 1.3 / 0.12 gives 10 cells on every axis; the slab axis (z on ties) is cut to 9 only if periodic.
-  const double cutoff = 0.12;
-  Box box{};
-  for (int a = 0; a < 3; ++a) {
-    box.lo[a] = 0.0;
-    box.hi[a] = 1.3;
-    box.periodic[a] = true;
-  }
-  const CellGrid plain = make_cell_grid(box, cutoff, 1L << 20);
-  const CellGrid rounded = make_cell_grid(box, cutoff, 1L << 20, 3);
-  CHECK(plain.n[2] == 10);
-  CHECK(rounded.slab_axis() == plain.slab_axis());
-  CHECK(rounded.slabs() == 9);
-  CHECK(rounded.size[rounded.slab_axis()] >= cutoff);
-  CHECK(rounded.size[rounded.slab_axis()] * rounded.slabs() == Approx(1.3));
-  for (int a = 0; a < 2; ++a) CHECK(rounded.n[a] == plain.n[a]);
-  box.periodic[2] = false;  // an open slab axis has no wrap-around colors: left alone
-  CHECK(make_cell_grid(box, cutoff, 1L << 20, 3).slabs() == 10);
-  box.lo[2] = 0.0, box.hi[2] = 0.3, box.periodic[2] = true;  // 2 cells along z: x is the slab axis
-  const CellGrid thin = make_cell_grid(box, cutoff, 1L << 20, 3);
-  CHECK(thin.slab_axis() == 1);  // ties go to the highest axis: y
-  CHECK(thin.slabs() == 9);
-  CHECK(thin.n[2] == 2);
-}
-
-TEST_CASE("neighbour list equals brute force: periodic slab axis rounded to a multiple of 3", "[neighbor]") {
-  check_case({900, 1.3, {true, true, true}, 0.03, 3}, 5);
 }

@@ -39,12 +39,8 @@ struct CellGrid {
 };
 
 // Cells no smaller than min_size, each periodic length divided evenly; the total count is capped near
-// max_cells so a sparse or very large box cannot exhaust memory. On a periodic slab axis the slab count
-// is rounded down to a multiple of slab_multiple (at least one multiple): the colored sweep colors
-// slabs s % 3, and on a periodic axis a remainder of one or two slabs gets colors of its own, each a
-// parallel region run by one thread while the others wait (slab_coloring.hpp). Fewer, larger cells
-// along one axis only widen the neighbour build's search a little.
-inline CellGrid make_cell_grid(const Box& box, double min_size, long max_cells, int slab_multiple = 1) {
+// max_cells so a sparse or very large box cannot exhaust memory.
+inline CellGrid make_cell_grid(const Box& box, double min_size, long max_cells) {
   if (!(min_size > 0.0)) throw std::invalid_argument("cell size must be positive");
   CellGrid g;
   double size = min_size;
@@ -67,10 +63,6 @@ inline CellGrid make_cell_grid(const Box& box, double min_size, long max_cells, 
       for (int a = 0; a < 3; ++a)
         if (a != slow) g.order[k++] = a;
       g.order[2] = slow;
-      if (box.periodic[slow] && slab_multiple > 1 && g.n[slow] > slab_multiple) {
-        g.n[slow] -= g.n[slow] % slab_multiple;
-        g.size[slow] = box.length(slow) / g.n[slow];
-      }
       return g;
     }
     size *= std::cbrt(static_cast<double>(total) / max_cells) * 1.01;

@@ -101,7 +101,8 @@ void Simulation::rebuild_neighbors(bool reorder) {
   Kokkos::Timer timer;
   recenter_far_particles();
   if (reorder) {
-    cells_.build(p_, s_.box, cell_grid());
+    const double cutoff = 2.0 * max_radius_ + s_.skin;
+    cells_.build(p_, s_.box, make_cell_grid(s_.box, cutoff, 2L * p_.n + 1024));
     apply_order(cells_.sorted);
   }
   build_list();
@@ -111,14 +112,9 @@ void Simulation::rebuild_neighbors(bool reorder) {
   }
 }
 
-CellGrid Simulation::cell_grid() const {
-  const double cutoff = 2.0 * max_radius_ + s_.skin;
-  // The colored sweep's colors are slabs mod 3: whole rounds of them on a periodic slab axis.
-  return make_cell_grid(s_.box, cutoff, 2L * p_.n + 1024, pair_kernel_ == PairKernel::colored ? 3 : 1);
-}
-
 void Simulation::build_list() {
-  const CellGrid grid = cell_grid();
+  const double cutoff = 2.0 * max_radius_ + s_.skin;
+  const CellGrid grid = make_cell_grid(s_.box, cutoff, 2L * p_.n + 1024);
   cells_.build(p_, s_.box, grid);
   build_neighbor_list(list_, p_, s_.box, cells_, friction_);
   wall_candidates_stale_ = true;

@@ -105,8 +105,6 @@ class Simulation {
   // benchmarks that drive the kernels one by one).
   const CellList& cell_list() const { return cells_; }
   const SlabColoring& slab_coloring() const { return coloring_; }
-  // The grid of every neighbour build: cells of at least the cutoff (2 r_max + skin).
-  CellGrid cell_grid() const;
   const HistoryView& wall_history() const { return wall_history_; }
   const std::vector<PlaneWall>& walls() const { return walls_host_; }
   const EngineSettings& settings() const { return s_; }
