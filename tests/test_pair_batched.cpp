@@ -2,10 +2,8 @@
 // sweep: the contact law lane by lane against the scalar law over all of its branches, then whole
 // sweeps on a frictional pile (periodic images, walls nearby, sliding contacts, batches that end in
 // mid-row), compared bit for bit. Builds without lanes (not x86-64, or a device backend) skip this.
-#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstring>
-#include <vector>
 
 #include "helpers.hpp"
 #include "kdem/pair_forces_colored.hpp"
@@ -148,37 +146,6 @@ TEST_CASE("the colored sweep on lanes gives the pair-by-pair sweep's bits", "[fr
     const SweepResult a = run_sweeps<true>(sim, list, 3, [](auto&&... args) {
       compute_pair_forces_colored_scalar<true>(args...);
     });
-    const SweepResult b = run_sweeps<true>(sim, list, 3, [](auto&&... args) {
-      compute_pair_forces_colored_batched<true>(args...);
-    });
-    CHECK(bitwise_equal(a.f, b.f));
-    CHECK(bitwise_equal(a.torque, b.torque));
-    CHECK(bitwise_equal(a.history, b.history));
-  }
-  SECTION("the slabs of each color in any order: the same bits") {
-    // The engine hands out each color's slabs largest first (order_slabs_by_work); in the plain
-    // order of the slab axis the sweep must give the same bits, as slabs of one color share no particle.
-    const SlabColoring& ordered = sim.slab_coloring();
-    const CellGrid& grid = sim.cell_list().grid;
-    const SlabColoring plain = color_slabs(grid.slabs(), sim.settings().box.periodic[grid.slab_axis()]);
-    REQUIRE(plain.offsets == ordered.offsets);
-    auto plain_slabs = host_copy(plain.slabs), ordered_slabs = host_copy(ordered.slabs);
-    bool reordered = false;
-    for (int c = 0; c < plain.colors(); ++c) {
-      std::vector<int> a, b;
-      for (int q = plain.offsets[c]; q < plain.offsets[c + 1]; ++q) {
-        a.push_back(plain_slabs(q));
-        b.push_back(ordered_slabs(q));
-      }
-      reordered = reordered || a != b;
-      std::sort(b.begin(), b.end());
-      REQUIRE(a == b);  // the same slabs in each color
-    }
-    CHECK(reordered);
-    const SweepResult a = run_sweeps<true>(
-        sim, list, 3,
-        [&](const Particles& p, const Box& box, const NeighborList& l, const CellList& cells, const SlabColoring&,
-            auto&&... rest) { compute_pair_forces_colored_batched<true>(p, box, l, cells, plain, rest...); });
     const SweepResult b = run_sweeps<true>(sim, list, 3, [](auto&&... args) {
       compute_pair_forces_colored_batched<true>(args...);
     });

@@ -124,7 +124,6 @@ void Simulation::build_list() {
     colored_slabs_ = grid.slabs();
     colored_axis_ = grid.slab_axis();
   }
-  if (pair_kernel_ == PairKernel::colored) order_slabs_by_work(coloring_, cells_, list_.owned_offset);
 }
 
 void Simulation::compute_forces(bool update_history, ForceStart start, bool with_walls) {
