@@ -14,13 +14,66 @@ struct SlabColoring {
   int colors() const { return static_cast<int>(offsets.size()) - 1; }
 };
 
-// Colors s % 3; on a periodic slab axis whose slab count is not a multiple of three, the last one
-// or two slabs (which wrap next to the first ones) get a color of their own.
-inline SlabColoring color_slabs(int nslabs, bool periodic) {
-  const int regular = periodic ? nslabs - nslabs % 3 : nslabs;
-  std::vector<std::vector<int>> groups(3);
-  for (int s = 0; s < regular; ++s) groups[s % 3].push_back(s);
-  for (int s = regular; s < nslabs; ++s) groups.push_back({s});
+// The color of each slab. Slabs of one color are at least three apart (around the ring, on a
+// periodic axis), so that the writes of one slab's thread (to its own slab and the two beside it)
+// never meet another's. An open axis, or a ring of a multiple of three: s % 3. On any other ring, s % 3
+// leaves one or two slabs over, and a color each for them is a parallel region that one thread runs
+// while the others wait (2 of the 3,000-particle bed's 5 regions per sweep). Blocks "0 1 2 3" and
+// "0 1 2" around the ring (4a + 3b = nslabs) need no leftover; of the choices of a, and of the
+// leftovers, the one taken has the fewest rounds of slabs over `threads` threads (slabs taken as
+// equal), counting half a round per color for its region's start and end.
+namespace slab_coloring_detail {
+
+inline double schedule_cost(const std::vector<int>& color_sizes, int threads) {
+  double rounds = 0.0;
+  for (int m : color_sizes) rounds += (m + threads - 1) / threads + 0.5;
+  return rounds;
+}
+
+}  // namespace slab_coloring_detail
+
+inline std::vector<int> slab_colors(int nslabs, bool periodic, int threads) {
+  std::vector<int> color(nslabs);
+  const int r = nslabs % 3;
+  if (!periodic || r == 0 || nslabs < 3) {
+    for (int s = 0; s < nslabs; ++s) color[s] = periodic && nslabs < 3 ? s : s % 3;
+    return color;
+  }
+  threads = threads < 1 ? 1 : threads;
+  // The leftovers: s % 3 for the first nslabs - r slabs, then a color for each of the last r.
+  const int regular = (nslabs - r) / 3;
+  int best_fours = -1;
+  double best = slab_coloring_detail::schedule_cost(r == 1 ? std::vector<int>{regular, regular, regular, 1}
+                                                            : std::vector<int>{regular, regular, regular, 1, 1},
+                                                    threads);
+  for (int fours = r; 4 * fours <= nslabs; fours += 3) {  // 4a = nslabs (mod 3): a = r (mod 3)
+    const int per_color = fours + (nslabs - 4 * fours) / 3;
+    const double cost = slab_coloring_detail::schedule_cost({per_color, per_color, per_color, fours}, threads);
+    if (cost <= best) best = cost, best_fours = fours;  // ties: more blocks of four, more even colors
+  }
+  if (best_fours < 0) {
+    for (int s = 0; s < nslabs; ++s) color[s] = s < nslabs - r ? s % 3 : 3 + (s - (nslabs - r));
+    return color;
+  }
+  const int blocks = best_fours + (nslabs - 4 * best_fours) / 3;
+  int s = 0;
+  for (int k = 0; k < blocks; ++k) {
+    // Block k has four slabs where the running share of fours steps up (fours spread evenly).
+    const bool four = static_cast<long>(k + 1) * best_fours / blocks > static_cast<long>(k) * best_fours / blocks;
+    for (int q = 0; q < (four ? 4 : 3); ++q) color[s++] = q;
+  }
+  return color;
+}
+
+// threads: of the host backend that runs the sweep (0: its concurrency).
+inline SlabColoring color_slabs(int nslabs, bool periodic, int threads = 0) {
+  if (threads <= 0) threads = static_cast<int>(Kokkos::DefaultHostExecutionSpace().concurrency());
+  const std::vector<int> color = slab_colors(nslabs, periodic, threads);
+  std::vector<std::vector<int>> groups;
+  for (int s = 0; s < nslabs; ++s) {
+    if (color[s] >= static_cast<int>(groups.size())) groups.resize(color[s] + 1);
+    groups[color[s]].push_back(s);
+  }
   SlabColoring c;
   std::vector<int> host_slabs;
   c.offsets.push_back(0);
