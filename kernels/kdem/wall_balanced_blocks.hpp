@@ -4,8 +4,8 @@
 // equal count of particles, but a wall candidate costs several times a particle in the open, and
 // the cell order puts them together: the floor of a bed, or the narrow bottom of a hopper with its
 // gate, lies in the first thread's share. There the first of two threads did 1.6 (hopper) to 1.75
-// (bed) times the second's work in this pass while the second waited (docs/performance.md, "Whole
-// rounds of colors, and wall passes cut by cost").
+// (bed) times the second's work in this pass while the second waited (docs/performance.md, "Four
+// slab colors on a periodic ring, and wall passes cut by cost").
 //
 // Only which thread does which chunk changes: every chunk is still done whole, in order, by one
 // thread, and the particles of these passes are independent, so the bits are the same. On a GPU each
