@@ -39,7 +39,7 @@ inline ChunkBlocks wall_balanced_blocks(int chunks, int chunk_size, int n, bool 
                                         const WallCandidates& candidates) {
   ChunkBlocks blocks;
   const bool host = std::is_same<ExecSpace::memory_space, Kokkos::HostSpace>::value;
-  const int threads = host ? ExecSpace().concurrency() : 0;
+  const int threads = host ? static_cast<int>(ExecSpace().concurrency()) : 1;
   if (!host || threads < 1 || threads > ChunkBlocks::kMaxBlocks) {
     blocks.count = chunks;
     return blocks;
