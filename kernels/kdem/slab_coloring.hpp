@@ -36,7 +36,7 @@ inline std::vector<int> slab_colors(int nslabs, bool periodic, int threads) {
   std::vector<int> color(nslabs);
   const int r = nslabs % 3;
   if (!periodic || r == 0 || nslabs < 3) {
-    for (int s = 0; s < nslabs; ++s) color[s] = periodic && nslabs < 3 ? s : s % 3;
+    for (int s = 0; s < nslabs; ++s) color[s] = s % 3;  // a ring of 1 or 2: a color each, too
     return color;
   }
   threads = threads < 1 ? 1 : threads;

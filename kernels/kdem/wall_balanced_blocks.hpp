@@ -33,10 +33,10 @@ struct ChunkBlocks {
   KOKKOS_INLINE_FUNCTION int end(int b) const { return one_chunk_each ? b + 1 : first[b + 1]; }
 };
 
-// chunks chunks of chunk_size particles (the last may be short) over n particles; with_walls false
-// (the candidates are not read) cuts blocks of equal particle counts.
-inline ChunkBlocks wall_balanced_blocks(int chunks, int chunk_size, int n, bool with_walls,
-                                        const WallCandidates& candidates) {
+// n particles in chunks of chunk_size (the last may be short); with_walls false (the candidates are
+// not read) cuts blocks of equal particle counts.
+inline ChunkBlocks wall_balanced_blocks(int n, int chunk_size, bool with_walls, const WallCandidates& candidates) {
+  const int chunks = (n + chunk_size - 1) / chunk_size;
   ChunkBlocks blocks;
   const bool host = std::is_same<ExecSpace::memory_space, Kokkos::HostSpace>::value;
   const int threads = host ? static_cast<int>(ExecSpace().concurrency()) : 1;
