@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   CLI::App app{"kdem benchmark: settled dense frictional bed"};
   int target = 60000, cell_count = 1500, settle_steps = 400000, steps = 2000, threads = 0;
   double settle_ke = 1e-5;  // erg per particle: speeds ~0.1 cm/s
+  double settle_headroom = 0.8;
   double cell_width = 1.2;
   std::string lammps_data, cell_cache;
   bool kernel_times = true;
@@ -26,6 +27,10 @@ int main(int argc, char** argv) {
   app.add_option("--cell-width", cell_width, "Width of the periodic cell in x and z [cm]");
   app.add_option("--settle-steps", settle_steps, "Most steps to settle the cell");
   app.add_option("--settle-ke", settle_ke, "Settled when the kinetic energy per particle is below this [erg]");
+  app.add_option("--settle-headroom", settle_headroom,
+                 "Box height above the poured lattice while the cell settles [cm] (a cell of tens of thousands "
+                 "needs more than the default)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--steps", steps, "Timed steps");
   app.add_option("--threads", threads, "Threads (default: all)");
   app.add_option("--lammps-data", lammps_data, "Write the bed as a LAMMPS data file (atom_style sphere)");
@@ -42,6 +47,7 @@ int main(int argc, char** argv) {
     bed_options.cell_width = cell_width;
     bed_options.settle_steps = settle_steps;
     bed_options.settle_ke = settle_ke;
+    bed_options.settle_headroom = settle_headroom;
     bed_options.cell_cache = cell_cache;
     const SettledBed settled = make_settled_bed(bed_options);
     const HostParticles& bed = settled.particles;

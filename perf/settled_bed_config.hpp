@@ -8,7 +8,8 @@
 
 namespace kdem {
 
-inline SceneConfig settled_bed_config(int count, double width, uint64_t seed) {
+// headroom: box height above the insertion lattice [cm].
+inline SceneConfig settled_bed_config(int count, double width, uint64_t seed, double headroom = 0.8) {
   SceneConfig c;
   c.dt = 1e-6;
   c.lo = {0, 0, 0};
@@ -23,8 +24,10 @@ inline SceneConfig settled_bed_config(int count, double width, uint64_t seed) {
   c.insert_lo = {0, 0.0, 0};
   c.insert_hi = c.hi;
   // Headroom above the insertion lattice: a particle launched upward at initial_speed (30 cm/s)
-  // rises 0.46 cm, and leaving the box is an error (kernels/kdem/health.hpp).
-  c.hi[1] += 0.8;
+  // rises 0.46 cm, and leaving the box is an error (kernels/kdem/health.hpp). The 0.8 cm default
+  // holds a 1,500-particle cell; in a 60,000-particle pour a particle kicked up by its neighbours
+  // passed it (at 40 cm/s or more).
+  c.hi[1] += headroom;
   c.kn = 2.568e6, c.kt = 2.0 / 7.0 * c.kn, c.gamma_n = 5.094e3, c.gamma_t = 0.0, c.mu = 0.5;
   c.skin = 0.01;
   c.seed = seed;
