@@ -35,7 +35,6 @@ add_executable(kdem_tests
   test_lammps_hopper_parity.cpp
   test_stability.cpp
   test_wall_balanced_blocks.cpp
-  test_contiguous_blocks.cpp
   test_slab_coloring.cpp)
 target_include_directories(kdem_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}
                                              ${CMAKE_CURRENT_BINARY_DIR}/generated)

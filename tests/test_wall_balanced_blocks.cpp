@@ -26,8 +26,8 @@ WallCandidates candidates_of(const std::vector<int>& indices) {
 // cost of the most expensive chunk.
 void check_blocks(int n, int chunk_size, bool with_walls, const std::vector<int>& cand) {
   const int chunks = (n + chunk_size - 1) / chunk_size;
-  const ContiguousBlocks blocks = wall_balanced_blocks(n, chunk_size, with_walls, candidates_of(cand));
-  if (blocks.one_item_each) {  // a GPU backend: one chunk per iteration, as a plain range
+  const ChunkBlocks blocks = wall_balanced_blocks(n, chunk_size, with_walls, candidates_of(cand));
+  if (blocks.one_chunk_each) {  // a GPU backend: one chunk per iteration, as a plain range
     CHECK(blocks.count == chunks);
     for (int b = 0; b < blocks.count; ++b) CHECK((blocks.begin(b) == b && blocks.end(b) == b + 1));
     return;

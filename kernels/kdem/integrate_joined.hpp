@@ -26,7 +26,7 @@ double finish_step_and_start_next(const Particles& p, bool with_walls, const Wal
   const DriftAndReset<Rotation> drift(p, dt, x_ref, gravity);
   auto near_walls = candidates.masks;
   const int n = p.n;
-  const ContiguousBlocks blocks = wall_balanced_blocks(n, KickChunk<Rotation>::kSize, with_walls, candidates);
+  const ChunkBlocks blocks = wall_balanced_blocks(n, KickChunk<Rotation>::kSize, with_walls, candidates);
   double max_disp_sq = 0.0;
   Kokkos::parallel_reduce(
       WallFriction ? "kdem::finish_step_and_start_next<wall friction>" : "kdem::finish_step_and_start_next",

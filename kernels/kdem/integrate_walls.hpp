@@ -19,7 +19,7 @@ void add_wall_forces_and_final_integrate(const Particles& p, const WallView& wal
   const HalfKick<Rotation> kick(p, dt);
   auto near_walls = candidates.masks;
   const int n = p.n;
-  const ContiguousBlocks blocks = wall_balanced_blocks(n, KickChunk<Rotation>::kSize, true, candidates);
+  const ChunkBlocks blocks = wall_balanced_blocks(n, KickChunk<Rotation>::kSize, true, candidates);
   Kokkos::parallel_for(
       WallFriction ? "kdem::wall_forces<friction>+final_integrate" : "kdem::wall_forces<frictionless>+final_integrate",
       Kokkos::RangePolicy<ExecSpace>(0, blocks.count), KOKKOS_LAMBDA(int b) {

@@ -11,8 +11,8 @@
 // thread, and the particles of these passes are independent, so the bits are the same. On a GPU each
 // block is one chunk of one particle, as before.
 #include <algorithm>
+#include <type_traits>
 
-#include "kdem/contiguous_blocks.hpp"
 #include "kdem/types.hpp"
 #include "kdem/walls.hpp"
 
@@ -23,19 +23,53 @@ namespace kdem {
 // equal particle counts, then blocks cut with an extra cost of 3): 2.4.
 constexpr double kWallCandidateExtraCost = 2.4;
 
-// n particles in chunks of chunk_size (the last may be short), cut into blocks of chunks
-// (contiguous_blocks.hpp); with_walls false (the candidates are not read) cuts blocks of equal
-// particle counts.
-inline ContiguousBlocks wall_balanced_blocks(int n, int chunk_size, bool with_walls, const WallCandidates& candidates) {
+struct ChunkBlocks {
+  static constexpr int kMaxBlocks = 256;
+  int count = 0;                // blocks: iterations of the policy
+  bool one_chunk_each = true;   // on a GPU, or with more threads than kMaxBlocks
+  int first[kMaxBlocks + 1] = {};  // block b holds chunks [first[b], first[b + 1])
+
+  KOKKOS_INLINE_FUNCTION int begin(int b) const { return one_chunk_each ? b : first[b]; }
+  KOKKOS_INLINE_FUNCTION int end(int b) const { return one_chunk_each ? b + 1 : first[b + 1]; }
+};
+
+// n particles in chunks of chunk_size (the last may be short); with_walls false (the candidates are
+// not read) cuts blocks of equal particle counts.
+inline ChunkBlocks wall_balanced_blocks(int n, int chunk_size, bool with_walls, const WallCandidates& candidates) {
   const int chunks = (n + chunk_size - 1) / chunk_size;
-  const int* cand = candidates.particles.data();  // ascending particle indices, host memory where read
+  ChunkBlocks blocks;
+  const bool host = std::is_same<ExecSpace::memory_space, Kokkos::HostSpace>::value;
+  const int threads = host ? static_cast<int>(ExecSpace().concurrency()) : 1;
+  if (!host || threads < 1 || threads > ChunkBlocks::kMaxBlocks) {
+    blocks.count = chunks;
+    return blocks;
+  }
+  const int* cand = candidates.particles.data();  // ascending particle indices, host memory
   const int ncand = with_walls ? candidates.count : 0;
   // Cost of the chunks before chunk c: its particles, plus the extra of its candidates.
-  return cut_into_blocks(chunks, [&](int c) {
+  auto cost_before = [&](int c) {
     const int i = std::min(n, c * chunk_size);
     const long below = std::lower_bound(cand, cand + ncand, i) - cand;
     return static_cast<double>(i) + kWallCandidateExtraCost * static_cast<double>(below);
-  });
+  };
+  const double total = cost_before(chunks);
+  blocks.one_chunk_each = false;
+  blocks.count = threads;
+  blocks.first[0] = 0;
+  for (int b = 1; b < threads; ++b) {
+    const double target = total * b / threads;
+    int lo = blocks.first[b - 1], hi = chunks;  // the first c with cost_before(c) >= target
+    while (lo < hi) {
+      const int mid = lo + (hi - lo) / 2;
+      if (cost_before(mid) < target)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    blocks.first[b] = lo;
+  }
+  blocks.first[threads] = chunks;
+  return blocks;
 }
 
 }  // namespace kdem
