@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   CLI::App app{"kdem benchmark: settled dense frictional bed"};
   int target = 60000, cell_count = 1500, settle_steps = 400000, steps = 2000, threads = 0;
   double settle_ke = 1e-5;  // erg per particle: speeds ~0.1 cm/s
-  double settle_headroom = 0.8;
+  double settle_headroom = kSettleHeadroom;
   double cell_width = 1.2;
   std::string lammps_data, cell_cache;
   bool kernel_times = true;

@@ -26,7 +26,7 @@ struct SettledBedOptions {
   double cell_width = 1.2;    // [cm] in x and z
   int settle_steps = 400000;  // most steps to settle the cell
   double settle_ke = 1e-5;    // [erg] per particle: speeds ~0.1 cm/s
-  double settle_headroom = 0.8;  // [cm] box height above the insertion lattice while settling
+  double settle_headroom = kSettleHeadroom;  // [cm] box height above the insertion lattice while settling
   std::string cell_cache;     // read the settled cell from here if it exists, else write it
 };
 
@@ -37,7 +37,7 @@ struct SettledBed {
   int tiles_x = 1, tiles_z = 1, cell_count = 0;
 };
 
-inline SceneConfig settled_bed_cell_config(int count, double width, double headroom = 0.8) {
+inline SceneConfig settled_bed_cell_config(int count, double width, double headroom) {
   SceneConfig c = settled_bed_config(count, width, 5, headroom);
   c.reorder_every = 20;
   return c;

@@ -8,8 +8,10 @@
 
 namespace kdem {
 
-// headroom: box height above the insertion lattice [cm].
-inline SceneConfig settled_bed_config(int count, double width, uint64_t seed, double headroom = 0.8) {
+// The box height above the insertion lattice [cm] that holds a 1,500-particle pour (below).
+constexpr double kSettleHeadroom = 0.8;
+
+inline SceneConfig settled_bed_config(int count, double width, uint64_t seed, double headroom = kSettleHeadroom) {
   SceneConfig c;
   c.dt = 1e-6;
   c.lo = {0, 0, 0};
@@ -24,7 +26,7 @@ inline SceneConfig settled_bed_config(int count, double width, uint64_t seed, do
   c.insert_lo = {0, 0.0, 0};
   c.insert_hi = c.hi;
   // Headroom above the insertion lattice: a particle launched upward at initial_speed (30 cm/s)
-  // rises 0.46 cm, and leaving the box is an error (kernels/kdem/health.hpp). The 0.8 cm default
+  // rises 0.46 cm, and leaving the box is an error (kernels/kdem/health.hpp). kSettleHeadroom
   // holds a 1,500-particle cell; in a 60,000-particle pour a particle kicked up by its neighbours
   // passed it (at 40 cm/s or more).
   c.hi[1] += headroom;
