@@ -32,7 +32,7 @@ void check_blocks(int n, int chunk_size, bool with_walls, const std::vector<int>
     for (int b = 0; b < blocks.count; ++b) CHECK((blocks.begin(b) == b && blocks.end(b) == b + 1));
     return;
   }
-  REQUIRE(blocks.count == ExecSpace().concurrency());
+  REQUIRE(blocks.count == ExecSpace().concurrency() * kWallBlocksPerThread);
   REQUIRE(blocks.begin(0) == 0);
   REQUIRE(blocks.end(blocks.count - 1) == chunks);
   std::vector<double> cost(blocks.count, 0.0);

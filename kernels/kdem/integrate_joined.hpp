@@ -30,7 +30,7 @@ double finish_step_and_start_next(const Particles& p, bool with_walls, const Wal
   double max_disp_sq = 0.0;
   Kokkos::parallel_reduce(
       WallFriction ? "kdem::finish_step_and_start_next<wall friction>" : "kdem::finish_step_and_start_next",
-      Kokkos::RangePolicy<ExecSpace>(0, blocks.count),
+      Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>(0, blocks.count),
       KOKKOS_LAMBDA(int b, double& local_max) {
         double block_max = local_max;  // in a local, as in initial_integrate
         for (int c = blocks.begin(b); c < blocks.end(b); ++c) {

@@ -22,7 +22,7 @@ void add_wall_forces_and_final_integrate(const Particles& p, const WallView& wal
   const ChunkBlocks blocks = wall_balanced_blocks(n, KickChunk<Rotation>::kSize, true, candidates);
   Kokkos::parallel_for(
       WallFriction ? "kdem::wall_forces<friction>+final_integrate" : "kdem::wall_forces<frictionless>+final_integrate",
-      Kokkos::RangePolicy<ExecSpace>(0, blocks.count), KOKKOS_LAMBDA(int b) {
+      Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>(0, blocks.count), KOKKOS_LAMBDA(int b) {
         for (int c = blocks.begin(b); c < blocks.end(b); ++c) {
           const KickChunk<Rotation> chunk(kick, c, n);  // factors of mass and radius only: the walls can come after
           for (int i = chunk.begin; i < chunk.end; ++i) {

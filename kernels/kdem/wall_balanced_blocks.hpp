@@ -1,11 +1,15 @@
 #pragma once
 // The chunks of a pass that adds wall forces and kicks (integrate_walls.hpp, integrate_joined.hpp),
-// cut into one block per CPU thread of equal estimated cost. A static schedule gives each thread an
-// equal count of particles, but a wall candidate costs several times a particle in the open, and
-// the cell order puts them together: the floor of a bed, or the narrow bottom of a hopper with its
-// gate, lies in the first thread's share. There the first of two threads did 1.6 (hopper) to 1.75
-// (bed) times the second's work in this pass while the second waited (docs/performance.md, "Four
-// slab colors on a periodic ring, and wall passes cut by cost").
+// cut into kWallBlocksPerThread blocks per CPU thread of equal estimated cost, which the pass hands
+// out dynamically. A static schedule gives each thread an equal count of particles, but a wall
+// candidate costs several times a particle in the open, and the cell order puts them together: the
+// floor of a bed, or the narrow bottom of a hopper with its gate, lies in the first thread's share.
+// There the first of two threads did 1.6 (hopper) to 1.75 (bed) times the second's work in this pass
+// while the second waited (docs/performance.md, "Four slab colors on a periodic ring, and wall
+// passes cut by cost"). Cut by cost into one block per thread, the hopper's first thread still did
+// 1.4 times the second's (the estimate below is the bed's, and this VM's two cores at times differ
+// in speed by 25 %): several blocks per thread, handed out dynamically, let the thread done first
+// take the other's last blocks (docs/performance.md, "A gather in two passes").
 //
 // Only which thread does which chunk changes: every chunk is still done whole, in order, by one
 // thread, and the particles of these passes are independent, so the bits are the same. On a GPU each
@@ -22,6 +26,10 @@ namespace kdem {
 // particles. From the profile of the joined pass on the 3,000-particle bed (perf samples per thread,
 // equal particle counts, then blocks cut with an extra cost of 3): 2.4.
 constexpr double kWallCandidateExtraCost = 2.4;
+
+// Blocks per CPU thread. Kokkos's dynamic schedule starts each thread on its own run of blocks, in
+// order, and lets one that is done take blocks from the end of another's run.
+constexpr int kWallBlocksPerThread = 8;
 
 struct ChunkBlocks {
   static constexpr int kMaxBlocks = 256;
@@ -40,7 +48,8 @@ inline ChunkBlocks wall_balanced_blocks(int n, int chunk_size, bool with_walls, 
   ChunkBlocks blocks;
   const bool host = std::is_same<ExecSpace::memory_space, Kokkos::HostSpace>::value;
   const int threads = host ? static_cast<int>(ExecSpace().concurrency()) : 1;
-  if (!host || threads < 1 || threads > ChunkBlocks::kMaxBlocks) {
+  const int count = threads * kWallBlocksPerThread;
+  if (!host || threads < 1 || count > ChunkBlocks::kMaxBlocks) {
     blocks.count = chunks;
     return blocks;
   }
@@ -54,10 +63,10 @@ inline ChunkBlocks wall_balanced_blocks(int n, int chunk_size, bool with_walls, 
   };
   const double total = cost_before(chunks);
   blocks.one_chunk_each = false;
-  blocks.count = threads;
+  blocks.count = count;
   blocks.first[0] = 0;
-  for (int b = 1; b < threads; ++b) {
-    const double target = total * b / threads;
+  for (int b = 1; b < count; ++b) {
+    const double target = total * b / count;
     int lo = blocks.first[b - 1], hi = chunks;  // the first c with cost_before(c) >= target
     while (lo < hi) {
       const int mid = lo + (hi - lo) / 2;
@@ -68,7 +77,7 @@ inline ChunkBlocks wall_balanced_blocks(int n, int chunk_size, bool with_walls, 
     }
     blocks.first[b] = lo;
   }
-  blocks.first[threads] = chunks;
+  blocks.first[count] = chunks;
   return blocks;
 }
 
