@@ -165,17 +165,32 @@ int main(int argc, char** argv) {
                          cells_copy.build(p_copy, s.box, grid_copy);
                          build_neighbor_list(list_copy, p_copy, s.box, cells_copy, true);
                        }, {}});
+    // As the engine: each sweep's batch gather picked from the touching share of the one before.
+    GatherChoice adaptive, adaptive_nf;
     kernels.push_back({"pair_colored", "pair forces, friction, colored sweep (CPU default; contacts on SIMD lanes on x86-64)", [&] {
                          compute_pair_forces_colored<true>(p, s.box, list, cells, coloring, s.contact, s.gravity, s.dt,
-                                                           true);
+                                                           true, ForceStart::reset, &adaptive);
                        }, {}});
+#if KDEM_CPU_LANES
+    // The two ways of gathering a batch, forced (pair_colored picks one from the touching share).
+    GatherChoice one_pass = GatherChoice::fixed(BatchGather::one_pass);
+    GatherChoice two_pass = GatherChoice::fixed(BatchGather::two_pass);
+    kernels.push_back({"pair_one_pass", "pair forces, friction, colored sweep on lanes, batch gathered in one pass", [&] {
+                         compute_pair_forces_colored_batched<true>(p, s.box, list, cells, coloring, s.contact,
+                                                                   s.gravity, s.dt, true, ForceStart::reset, &one_pass);
+                       }, {}});
+    kernels.push_back({"pair_two_pass", "pair forces, friction, colored sweep on lanes, batch gathered in two passes", [&] {
+                         compute_pair_forces_colored_batched<true>(p, s.box, list, cells, coloring, s.contact,
+                                                                   s.gravity, s.dt, true, ForceStart::reset, &two_pass);
+                       }, {}});
+#endif
     kernels.push_back({"pair_scalar", "pair forces, friction, colored sweep pair by pair", [&] {
                          compute_pair_forces_colored_scalar<true>(p, s.box, list, cells, coloring, s.contact,
                                                                   s.gravity, s.dt, true);
                        }, {}});
     kernels.push_back({"pair_colored_nf", "pair forces, frictionless, colored sweep", [&] {
                          compute_pair_forces_colored<false>(p, s.box, list_frictionless, cells, coloring, s.contact,
-                                                            s.gravity, s.dt, true);
+                                                            s.gravity, s.dt, true, ForceStart::reset, &adaptive_nf);
                        }, {}});
     // The full-list kernel swaps the list's history buffers: it runs on its own copy of them.
     NeighborList list_full = list;

@@ -126,6 +126,23 @@ int contacts_with_history(const NeighborList& list) {
   return n;
 }
 
+// Owned pairs in contact, by brute force over the list: the separation test of both sweeps.
+long touching_pairs(const Particles& p, const Box& box, const NeighborList& list) {
+  auto x = host_copy(p.x);
+  auto r = host_copy(p.radius);
+  auto offset = host_copy(list.owned_offset);
+  auto pairs = host_copy(list.owned_pairs);
+  long n = 0;
+  for (int i = 0; i < p.n; ++i)
+    for (int e = offset(i); e < offset(i + 1); ++e) {
+      const int j = pairs(e, 0);
+      const Vec3 del = box.apply_image({x(i, 0) - x(j, 0), x(i, 1) - x(j, 1), x(i, 2) - x(j, 2)}, pairs(e, 1));
+      const double radsum = r(i) + r(j);
+      n += dot(del, del) < radsum * radsum ? 1 : 0;
+    }
+  return n;
+}
+
 bool bitwise_equal(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
@@ -142,16 +159,22 @@ TEST_CASE("the colored sweep on lanes gives the pair-by-pair sweep's bits", "[fr
   INFO("contacts " << touching);
   REQUIRE(touching > ContactBatch::kPairs);  // more than one batch, so one ends in mid-row
 
+  // Both ways of gathering a batch (batch_gather.hpp), whichever this pile's touching share would pick.
+  const BatchGather gathers[] = {BatchGather::one_pass, BatchGather::two_pass};
   SECTION("friction: forces, torques and the advanced history") {
     const SweepResult a = run_sweeps<true>(sim, list, 3, [](auto&&... args) {
       compute_pair_forces_colored_scalar<true>(args...);
     });
-    const SweepResult b = run_sweeps<true>(sim, list, 3, [](auto&&... args) {
-      compute_pair_forces_colored_batched<true>(args...);
-    });
-    CHECK(bitwise_equal(a.f, b.f));
-    CHECK(bitwise_equal(a.torque, b.torque));
-    CHECK(bitwise_equal(a.history, b.history));
+    for (const BatchGather gather : gathers) {
+      INFO("gather in " << (gather == BatchGather::one_pass ? "one pass" : "two passes"));
+      const SweepResult b = run_sweeps<true>(sim, list, 3, [gather](auto&&... args) {
+        GatherChoice choice = GatherChoice::fixed(gather);
+        compute_pair_forces_colored_batched<true>(args..., ForceStart::reset, &choice);
+      });
+      CHECK(bitwise_equal(a.f, b.f));
+      CHECK(bitwise_equal(a.torque, b.torque));
+      CHECK(bitwise_equal(a.history, b.history));
+    }
   }
   SECTION("frictionless: forces") {
     NeighborList frictionless;
@@ -160,11 +183,49 @@ TEST_CASE("the colored sweep on lanes gives the pair-by-pair sweep's bits", "[fr
     const SweepResult a = run_sweeps<false>(sim, frictionless, 1, [](auto&&... args) {
       compute_pair_forces_colored_scalar<false>(args...);
     });
-    const SweepResult b = run_sweeps<false>(sim, frictionless, 1, [](auto&&... args) {
-      compute_pair_forces_colored_batched<false>(args...);
-    });
-    CHECK(bitwise_equal(a.f, b.f));
+    for (const BatchGather gather : gathers) {
+      INFO("gather in " << (gather == BatchGather::one_pass ? "one pass" : "two passes"));
+      const SweepResult b = run_sweeps<false>(sim, frictionless, 1, [gather](auto&&... args) {
+        GatherChoice choice = GatherChoice::fixed(gather);
+        compute_pair_forces_colored_batched<false>(args..., ForceStart::reset, &choice);
+      });
+      CHECK(bitwise_equal(a.f, b.f));
+    }
   }
+}
+
+TEST_CASE("the sweep counts its touching pairs and the next sweep's gather follows their share", "[friction]") {
+  Simulation sim = test::frictional_pile(0, PairKernel::colored);
+  sim.setup();
+  sim.run(80000);
+  sim.rebuild_neighbors(false);
+  const NeighborList& list = sim.neighbor_list();
+  const long listed = static_cast<long>(list.owned_pairs.extent(0));
+  const long touching = touching_pairs(sim.particles(), sim.settings().box, list);
+  INFO("listed " << listed << ", touching " << touching);
+  REQUIRE(touching > 0);
+  REQUIRE(touching < listed);
+
+  GatherChoice choice;
+  CHECK(choice.pick() == BatchGather::one_pass);  // nothing measured yet
+  for (int sweep = 0; sweep < 2; ++sweep) {  // the first in one pass, the second as the share picks
+    run_sweeps<true>(sim, list, 1, [&choice](auto&&... args) {
+      compute_pair_forces_colored_batched<true>(args..., ForceStart::reset, &choice);
+    });
+    CHECK(choice.touched() == 0);  // restarted for the next sweep
+    CHECK(choice.touching_share == Approx(static_cast<double>(touching) / listed).epsilon(1e-12));
+  }
+  const BatchGather expected =
+      static_cast<double>(touching) / listed >= kTwoPassMinTouchingShare ? BatchGather::two_pass : BatchGather::one_pass;
+  CHECK(choice.pick() == expected);
+
+  GatherChoice dense, dilute;
+  dense.touching_share = kTwoPassMinTouchingShare;
+  dilute.touching_share = 0.99 * kTwoPassMinTouchingShare;
+  CHECK(dense.pick() == BatchGather::two_pass);
+  CHECK(dilute.pick() == BatchGather::one_pass);
+  CHECK(GatherChoice::fixed(BatchGather::two_pass).pick() == BatchGather::two_pass);
+  CHECK(GatherChoice::fixed(BatchGather::one_pass).pick() == BatchGather::one_pass);
 }
 
 #endif

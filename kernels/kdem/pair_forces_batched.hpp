@@ -5,6 +5,7 @@
 // evaluates the batch on SIMD lanes, then applies the results in the scalar sweep's order: the same
 // additions in the same order, so the forces, torques and histories have the scalar sweep's bits
 // (tests/test_pair_batched.cpp).
+// The batch is gathered in one pass or in two, with the same bits (batch_gather.hpp).
 #include "kdem/types.hpp"
 
 #if KDEM_CPU_LANES
@@ -12,12 +13,12 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "kdem/batch_gather.hpp"
 #include "kdem/cell_list.hpp"
 #include "kdem/colored_sweep.hpp"
 #include "kdem/contact_hooke_history_lanes.hpp"
 #include "kdem/force_reset.hpp"
 #include "kdem/neighbor_list.hpp"
-#include "kdem/pair_slot.hpp"
 #include "kdem/slab_coloring.hpp"
 
 namespace kdem {
@@ -34,8 +35,12 @@ struct ContactBatch {
   alignas(64) double sx[kPairs], sy[kPairs], sz[kPairs];  // shear in, shear out
   alignas(64) double fx[kPairs], fy[kPairs], fz[kPairs];  // force on the owner
   alignas(64) double lx[kPairs], ly[kPairs], lz[kPairs];  // torque lever
-  int slot[kPairs], partner[kPairs];
+  int slot[kPairs], partner[kPairs], owner[kPairs];
   int pairs = 0;
+  // The two-pass gather's open contacts since the last flush (pair slots), whose history is deleted.
+  static constexpr int kOpen = 128;
+  int open[kOpen];
+  int opened = 0;
   // Per row: the owner, where its pairs end, and whether the row ends in this batch.
   int row_owner[kRows], row_end[kRows];
   bool row_done[kRows];
@@ -90,12 +95,50 @@ inline void set3(double* a, int i, const Vec3& u) {
   a[3 * i + 2] = u.z;
 }
 
+inline bool nonzero(const Vec3& u) { return u.x != 0.0 || u.y != 0.0 || u.z != 0.0; }
+
 inline lanes::D load(const double* a, int k) {
   lanes::D v;
   std::memcpy(&v, a + k, sizeof v);
   return v;
 }
 inline void store(double* a, int k, lanes::D v) { std::memcpy(a + k, &v, sizeof v); }
+
+// A pair's slot, partner and separation, into the batch's place k.
+inline void put_separation(ContactBatch& b, int k, int e, int j, const Vec3& del, double rsq, double radsum) {
+  b.slot[k] = e;
+  b.partner[k] = j;
+  b.dx[k] = del.x;
+  b.dy[k] = del.y;
+  b.dz[k] = del.z;
+  b.rsq[k] = rsq;
+  b.radsum[k] = radsum;
+}
+
+// The second pass of the two-pass gather: the touching pairs' relative velocity, spin sum, masses and
+// shear, in a loop whose trip count is the batch's.
+template <bool Friction>
+inline void gather_kinematics(ContactBatch& b, const SweepArrays& a) {
+  for (int k = 0; k < b.pairs; ++k) {
+    const int i = b.owner[k], j = b.partner[k];
+    b.mi[k] = a.mass[i];
+    b.mj[k] = a.mass[j];
+    const Vec3 vr = get3(a.v, i) - get3(a.v, j);
+    b.vx[k] = vr.x;
+    b.vy[k] = vr.y;
+    b.vz[k] = vr.z;
+    if (Friction) {
+      const Vec3 ws = a.radius[i] * get3(a.omega, i) + a.radius[j] * get3(a.omega, j);
+      b.wx[k] = ws.x;
+      b.wy[k] = ws.y;
+      b.wz[k] = ws.z;
+      const Vec3 shear = get3(a.history, b.slot[k]);
+      b.sx[k] = shear.x;
+      b.sy[k] = shear.y;
+      b.sz[k] = shear.z;
+    }
+  }
+}
 
 // Evaluates every pair in the batch (padded to whole lanes with copies of the last pair).
 template <bool Friction>
@@ -136,16 +179,13 @@ inline void evaluate(ContactBatch& b, const HookeParams& hp, double dt, bool upd
 
 }  // namespace batched_detail
 
-// Overwrites f (and, with friction, torque) with the pair contact forces plus m g, as
-// compute_pair_forces_colored_scalar.
-template <bool Friction>
-void compute_pair_forces_colored_batched(const Particles& p, const Box& box, const NeighborList& list,
-                                         const CellList& cells, const SlabColoring& coloring, const HookeParams& hp,
-                                         const Vec3& gravity, double dt, bool update_history,
-                                         ForceStart start = ForceStart::reset) {
-  using batched_detail::get3;
-  using batched_detail::set3;
-  const batched_detail::SweepArrays a = batched_detail::sweep_arrays(p, list, cells);
+namespace batched_detail {
+
+// Adds the touching pairs it evaluates to *touched (if not null).
+template <bool Friction, bool TwoPass>
+void sweep(const Particles& p, const Box& box, const NeighborList& list, const CellList& cells,
+           const SlabColoring& coloring, const HookeParams& hp, double dt, bool update_history, long* touched) {
+  const SweepArrays a = sweep_arrays(p, list, cells);
   const Box bx = box;
   const HookeParams contact = hp;
   const int total_pairs = static_cast<int>(list.owned_pairs.extent(0));
@@ -153,15 +193,19 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
   // arrived when its pair is gathered; 8 left stalls on them (docs/performance.md).
   constexpr int kPrefetchAhead = 16;
 
-  if (start == ForceStart::reset) reset_forces_to_gravity<Friction>(p, gravity);
   for_each_slab_by_color(
       Friction ? "kdem::pair_forces_batched<friction>" : "kdem::pair_forces_batched<frictionless>", cells, coloring,
       KOKKOS_LAMBDA(int begin, int end) {
         ContactBatch b;
         // The sums of the row being applied; a row may span two batches.
         Vec3 fi = {0.0, 0.0, 0.0}, lever_i = {0.0, 0.0, 0.0};
+        long slab_touching = 0;
         auto flush = [&]() {
-          if (b.pairs > 0) batched_detail::evaluate<Friction>(b, contact, dt, update_history);
+          slab_touching += b.pairs;
+          if (b.pairs > 0) {
+            if (TwoPass) gather_kinematics<Friction>(b, a);
+            evaluate<Friction>(b, contact, dt, update_history);
+          }
           int k = 0;
           for (int r = 0; r < b.rows; ++r) {
             const int i = b.row_owner[r];
@@ -184,6 +228,14 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
               lever_i = {0.0, 0.0, 0.0};
             }
           }
+          // The two-pass gather's open contacts: their history is deleted, written only when there is
+          // something to delete (the one-pass rule, which the scalar sweep shares), in a loop whose
+          // branch is almost never taken.
+          for (int q = 0; q < b.opened; ++q) {
+            const int e = b.open[q];
+            if (nonzero(get3(a.history, e))) set3(a.history, e, {0.0, 0.0, 0.0});
+          }
+          b.opened = 0;
           b.pairs = 0;
           b.rows = 0;
         };
@@ -196,9 +248,12 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
 
         for (int s = begin; s < end; ++s) {
           const int i = a.sorted[s];
-          const Vec3 xi = get3(a.x, i), vi = get3(a.v, i);
-          const double ri = a.radius[i], mi = a.mass[i];
-          const Vec3 wi = Friction ? ri * get3(a.omega, i) : Vec3{0.0, 0.0, 0.0};
+          const Vec3 xi = get3(a.x, i);
+          const double ri = a.radius[i];
+          // The one-pass gather's row owner (the two-pass gather loads it per pair, in its second pass).
+          const Vec3 vi = TwoPass ? Vec3{0.0, 0.0, 0.0} : get3(a.v, i);
+          const double mi = TwoPass ? 0.0 : a.mass[i];
+          const Vec3 wi = (Friction && !TwoPass) ? ri * get3(a.omega, i) : Vec3{0.0, 0.0, 0.0};
           const int e_end = a.owned_offset[i + 1];
           for (int e = a.owned_offset[i]; e < e_end; ++e) {
             if (e + kPrefetchAhead < total_pairs) {
@@ -220,8 +275,25 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
             const double rsq = dot(del, del);
             const double rj = a.radius[j];
             const double radsum = ri + rj;
+            if (TwoPass) {
+              if (b.pairs == ContactBatch::kPairs || b.opened == ContactBatch::kOpen) {
+                close_row(i, false);  // full in mid-row: the row goes on in the next batch
+                flush();
+              }
+              // Written whether or not the pair touches; kept (the batch advanced) only if it does.
+              const int k = b.pairs;
+              put_separation(b, k, e, j, del, rsq, radsum);
+              b.owner[k] = i;
+              const bool touching = !(rsq >= radsum * radsum);  // as the one-pass test: NaN counts as touching
+              if (Friction) {
+                b.open[b.opened] = e;
+                b.opened += static_cast<int>(!touching);
+              }
+              b.pairs = k + static_cast<int>(touching);
+              continue;
+            }
             if (rsq >= radsum * radsum) {
-              if (Friction && PairSlotEvaluator::nonzero(get3(a.history, e))) set3(a.history, e, {0.0, 0.0, 0.0});
+              if (Friction && nonzero(get3(a.history, e))) set3(a.history, e, {0.0, 0.0, 0.0});
               continue;
             }
             if (b.pairs == ContactBatch::kPairs) {  // full in mid-row: the row goes on in the next batch
@@ -229,13 +301,7 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
               flush();
             }
             const int k = b.pairs++;
-            b.slot[k] = e;
-            b.partner[k] = j;
-            b.dx[k] = del.x;
-            b.dy[k] = del.y;
-            b.dz[k] = del.z;
-            b.rsq[k] = rsq;
-            b.radsum[k] = radsum;
+            put_separation(b, k, e, j, del, rsq, radsum);
             b.mi[k] = mi;
             b.mj[k] = a.mass[j];
             const Vec3 vr = vi - get3(a.v, j);
@@ -257,7 +323,30 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
           if (b.rows == ContactBatch::kRows) flush();
         }
         flush();
+        if (touched != nullptr) Kokkos::atomic_add(touched, slab_touching);  // once per slab
       });
+}
+
+}  // namespace batched_detail
+
+// Overwrites f (and, with friction, torque) with the pair contact forces plus m g, as
+// compute_pair_forces_colored_scalar. The batch is gathered as `gather` picks (batch_gather.hpp),
+// and the sweep's touching share recorded in it; without one, in one pass.
+template <bool Friction>
+void compute_pair_forces_colored_batched(const Particles& p, const Box& box, const NeighborList& list,
+                                         const CellList& cells, const SlabColoring& coloring, const HookeParams& hp,
+                                         const Vec3& gravity, double dt, bool update_history,
+                                         ForceStart start = ForceStart::reset, GatherChoice* gather = nullptr) {
+  if (start == ForceStart::reset) reset_forces_to_gravity<Friction>(p, gravity);
+  long* touched = gather != nullptr ? gather->touched.data() : nullptr;
+  if (gather != nullptr && gather->pick() == BatchGather::two_pass)
+    batched_detail::sweep<Friction, true>(p, box, list, cells, coloring, hp, dt, update_history, touched);
+  else
+    batched_detail::sweep<Friction, false>(p, box, list, cells, coloring, hp, dt, update_history, touched);
+  if (gather != nullptr) {
+    Kokkos::fence();  // the count is complete (the host backends' parallel_for returns when done, but say so)
+    gather->record(static_cast<long>(list.owned_pairs.extent(0)));
+  }
 }
 
 }  // namespace kdem

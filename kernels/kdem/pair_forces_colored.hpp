@@ -7,6 +7,7 @@
 // one serially in its fixed particle order. The schedule depends on the geometry only, never on the
 // thread count, so results are bitwise identical across thread counts; they differ from the full-list
 // kernel (and across rebuild timings or particle orders) by round-off in the order of summation.
+#include "kdem/batch_gather.hpp"
 #include "kdem/box.hpp"
 #include "kdem/cell_list.hpp"
 #include "kdem/colored_sweep.hpp"
@@ -72,14 +73,18 @@ void compute_pair_forces_colored_scalar(const Particles& p, const Box& box, cons
       });
 }
 
-// The colored sweep: contacts on SIMD lanes where the build has them (same bits), else pair by pair.
+// The colored sweep: contacts on SIMD lanes where the build has them (same bits; the batches gathered
+// as `gather` picks), else pair by pair.
 template <bool Friction>
 void compute_pair_forces_colored(const Particles& p, const Box& box, const NeighborList& list, const CellList& cells,
                                  const SlabColoring& coloring, const HookeParams& hp, const Vec3& gravity, double dt,
-                                 bool update_history, ForceStart start = ForceStart::reset) {
+                                 bool update_history, ForceStart start = ForceStart::reset,
+                                 GatherChoice* gather = nullptr) {
 #if KDEM_CPU_LANES
-  compute_pair_forces_colored_batched<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history, start);
+  compute_pair_forces_colored_batched<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history, start,
+                                                gather);
 #else
+  (void)gather;
   compute_pair_forces_colored_scalar<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history, start);
 #endif
 }

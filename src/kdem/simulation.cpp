@@ -131,10 +131,10 @@ void Simulation::compute_forces(bool update_history, ForceStart start, bool with
   if (pair_kernel_ == PairKernel::colored) {
     if (friction_)
       compute_pair_forces_colored<true>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity, s_.dt,
-                                        update_history, start);
+                                        update_history, start, &gather_);
     else
       compute_pair_forces_colored<false>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity, s_.dt,
-                                         update_history, start);
+                                         update_history, start, &gather_);
   } else if (friction_) {
     compute_pair_forces<true>(p_, s_.box, list_, s_.contact, s_.gravity, s_.dt, update_history);
   } else {

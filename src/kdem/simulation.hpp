@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "kdem/batch_gather.hpp"
 #include "kdem/box.hpp"
 #include "kdem/cell_list.hpp"
 #include "kdem/contact_hooke_history.hpp"
@@ -157,6 +158,7 @@ class Simulation {
   SlabColoring coloring_;
   int colored_slabs_ = -1;  // slab count and axis the coloring was made for
   int colored_axis_ = -1;
+  GatherChoice gather_;  // how the colored sweep on lanes gathers its batches, sweep by sweep
   PairKernel pair_kernel_ = PairKernel::full_list;
   bool friction_ = false;       // particle-particle tangential forces and history
   bool wall_friction_ = false;  // particle-wall tangential forces and history

@@ -1,0 +1,54 @@
+#pragma once
+// How the CPU pair sweep on lanes (pair_forces_batched.hpp) gathers a batch of touching pairs, and
+// the choice of it sweep by sweep. Both gathers give the same bits, so the choice never changes a
+// result, only the time.
+//
+// - One pass: each pair's separation is tested and, if it touches, the rest of its data gathered at
+//   once. The test is a branch, predicted well when most listed pairs are apart (a flowing hopper:
+//   10-40 % of the pairs within the skin touch) and mispredicted often when about as many touch as
+//   not (a settled bed: 59 %).
+// - Two passes: the separations of all pairs are written to the batch, kept only for the touching
+//   ones (no branch on the test), then the touching pairs' velocities, spins, masses and shear are
+//   gathered. More work per pair, no mispredicted test.
+//
+// Measured on this project's Zen 5, frictional sweep, 2 threads (docs/performance.md, "A gather in
+// two passes"): on beds settled whole of 6,000, 20,000 and 60,000 particles (59 % touching) two
+// passes were 13-25 % faster; on the CPU hopper (35 % touching over the run, 10-15 % while it flows)
+// 10 % slower. So the sweep takes two passes when the share of listed pairs that touched in the last
+// sweep is at least kTwoPassMinTouchingShare, a threshold between the two cases (the crossover itself
+// was not located).
+#include "kdem/types.hpp"
+
+namespace kdem {
+
+enum class BatchGather { one_pass, two_pass };
+
+constexpr double kTwoPassMinTouchingShare = 0.5;
+
+// The gather of each sweep, from the touching share of the one before (or a fixed one, for tests and
+// benchmarks). Host memory: the sweep on lanes runs on CPU backends only.
+struct GatherChoice {
+  enum class Rule { adaptive, fixed_one_pass, fixed_two_pass };
+  Rule rule = Rule::adaptive;
+  Kokkos::View<long, Kokkos::HostSpace> touched{"kdem::touched_pairs"};  // the sweep adds to it
+  double touching_share = -1.0;  // of the last sweep; none yet: one pass
+
+  static GatherChoice fixed(BatchGather g) {
+    GatherChoice c;
+    c.rule = g == BatchGather::two_pass ? Rule::fixed_two_pass : Rule::fixed_one_pass;
+    return c;
+  }
+
+  BatchGather pick() const {
+    if (rule != Rule::adaptive) return rule == Rule::fixed_two_pass ? BatchGather::two_pass : BatchGather::one_pass;
+    return touching_share >= kTwoPassMinTouchingShare ? BatchGather::two_pass : BatchGather::one_pass;
+  }
+
+  // After a sweep over `listed` owned pairs: their share that touched, and the count restarted.
+  void record(long listed) {
+    touching_share = listed > 0 ? static_cast<double>(touched()) / static_cast<double>(listed) : 0.0;
+    touched() = 0;
+  }
+};
+
+}  // namespace kdem
