@@ -68,6 +68,7 @@ int main(int argc, char** argv) {
   CLI::App app{"kdem kernel microbenchmarks on the settled dense bed"};
   SettledBedOptions bed_options;
   int reps = 50, threads = 0, block = 4;
+  double skin = 0.0;  // 0: the bed's own
   std::vector<std::string> only;
   long stream_elements = 1L << 25;  // 3 x 256 MiB
   app.add_option("--particles", bed_options.target, "Approximate particles in the bed (tiles of the settled cell)");
@@ -82,11 +83,16 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2, 1000));
   app.add_option("--only", only, "Run only these kernels (names as printed)");
   app.add_option("--threads", threads, "Threads (default: all)");
+  app.add_option("--skin", skin,
+                 "Verlet skin [cm] for the lists of the timed kernels (default: the bed's, 0.01); more skin lists "
+                 "more pairs that do not touch")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
   KokkosSession kokkos(threads);
   {
-    const SettledBed bed = make_settled_bed(bed_options);
+    SettledBed bed = make_settled_bed(bed_options);
+    if (skin > 0.0) bed.settings.skin = skin;
     const int n = bed.particles.n;
     Simulation sim(bed.settings, to_device(bed.particles), bed.walls);
     sim.setup();

@@ -194,7 +194,7 @@ TEST_CASE("the colored sweep on lanes gives the pair-by-pair sweep's bits", "[fr
   }
 }
 
-TEST_CASE("the sweep counts its touching pairs and the next sweep's gather follows their share", "[friction]") {
+TEST_CASE("the sweep counts its touching pairs and the next sweep's gather follows them and the size", "[friction]") {
   Simulation sim = test::frictional_pile(0, PairKernel::colored);
   sim.setup();
   sim.run(80000);
@@ -215,15 +215,18 @@ TEST_CASE("the sweep counts its touching pairs and the next sweep's gather follo
     CHECK(choice.touched() == 0);  // restarted for the next sweep
     CHECK(choice.touching_share == Approx(static_cast<double>(touching) / listed).epsilon(1e-12));
   }
-  const BatchGather expected =
-      static_cast<double>(touching) / listed >= kTwoPassMinTouchingShare ? BatchGather::two_pass : BatchGather::one_pass;
-  CHECK(choice.pick() == expected);
+  CHECK(choice.particles == sim.particles().n);
+  CHECK(choice.pick() == BatchGather::one_pass);  // a small pile
+  REQUIRE(sim.particles().n < kTwoPassMinParticles);
 
-  GatherChoice dense, dilute;
-  dense.touching_share = kTwoPassMinTouchingShare;
-  dilute.touching_share = 0.99 * kTwoPassMinTouchingShare;
-  CHECK(dense.pick() == BatchGather::two_pass);
-  CHECK(dilute.pick() == BatchGather::one_pass);
+  GatherChoice large_dense, large_dilute, small_dense;
+  large_dense.particles = large_dilute.particles = kTwoPassMinParticles;
+  small_dense.particles = kTwoPassMinParticles - 1;
+  large_dense.touching_share = small_dense.touching_share = kTwoPassMinTouchingShare;
+  large_dilute.touching_share = 0.99 * kTwoPassMinTouchingShare;
+  CHECK(large_dense.pick() == BatchGather::two_pass);
+  CHECK(large_dilute.pick() == BatchGather::one_pass);
+  CHECK(small_dense.pick() == BatchGather::one_pass);
   CHECK(GatherChoice::fixed(BatchGather::two_pass).pick() == BatchGather::two_pass);
   CHECK(GatherChoice::fixed(BatchGather::one_pass).pick() == BatchGather::one_pass);
 }

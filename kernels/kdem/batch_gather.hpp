@@ -12,18 +12,22 @@
 //   gathered. More work per pair, no mispredicted test.
 //
 // Measured on this project's Zen 5, frictional sweep, 2 threads (docs/performance.md, "A gather in
-// two passes"): on beds settled whole of 6,000, 20,000 and 60,000 particles (59 % touching) two
-// passes were 13-25 % faster; on the CPU hopper (35 % touching over the run, 10-15 % while it flows)
-// 10 % slower. So the sweep takes two passes when the share of listed pairs that touched in the last
-// sweep is at least kTwoPassMinTouchingShare, a threshold between the two cases (the crossover itself
-// was not located).
+// two passes"): on beds settled whole of 20,000 and 60,000 particles two passes were 13-27 % faster
+// with 45-62 % of the listed pairs touching, and 8 % faster at 34 % (60,000, skin 0.05 cm); beyond
+// the cores' own caches a mispredicted test waits on its partner's data. On a 6,000-particle bed
+// settled whole (62 % touching) the sign changed between two hours of the VM (+13 %, then -8 %),
+// and on the CPU hopper (about 3,000 particles; 10-50 % touching) one pass was 10 % faster. So the
+// sweep takes two passes only on large scenes (kTwoPassMinParticles) whose last sweep found at
+// least kTwoPassMinTouchingShare of the listed pairs touching; neither threshold is a located
+// crossover, both lie between cases measured.
 #include "kdem/types.hpp"
 
 namespace kdem {
 
 enum class BatchGather { one_pass, two_pass };
 
-constexpr double kTwoPassMinTouchingShare = 0.5;
+constexpr int kTwoPassMinParticles = 20000;
+constexpr double kTwoPassMinTouchingShare = 0.3;
 
 // The gather of each sweep, from the touching share of the one before (or a fixed one, for tests and
 // benchmarks). Host memory: the sweep on lanes runs on CPU backends only.
@@ -32,6 +36,7 @@ struct GatherChoice {
   Rule rule = Rule::adaptive;
   Kokkos::View<long, Kokkos::HostSpace> touched{"kdem::touched_pairs"};  // the sweep adds to it
   double touching_share = -1.0;  // of the last sweep; none yet: one pass
+  int particles = 0;             // in the last sweep
 
   static GatherChoice fixed(BatchGather g) {
     GatherChoice c;
@@ -41,11 +46,14 @@ struct GatherChoice {
 
   BatchGather pick() const {
     if (rule != Rule::adaptive) return rule == Rule::fixed_two_pass ? BatchGather::two_pass : BatchGather::one_pass;
-    return touching_share >= kTwoPassMinTouchingShare ? BatchGather::two_pass : BatchGather::one_pass;
+    const bool two = particles >= kTwoPassMinParticles && touching_share >= kTwoPassMinTouchingShare;
+    return two ? BatchGather::two_pass : BatchGather::one_pass;
   }
 
-  // After a sweep over `listed` owned pairs: their share that touched, and the count restarted.
-  void record(long listed) {
+  // After a sweep of n particles over `listed` owned pairs: their share that touched, and the
+  // count restarted.
+  void record(int n, long listed) {
+    particles = n;
     touching_share = listed > 0 ? static_cast<double>(touched()) / static_cast<double>(listed) : 0.0;
     touched() = 0;
   }

@@ -345,7 +345,7 @@ void compute_pair_forces_colored_batched(const Particles& p, const Box& box, con
     batched_detail::sweep<Friction, false>(p, box, list, cells, coloring, hp, dt, update_history, touched);
   if (gather != nullptr) {
     Kokkos::fence();  // the count is complete (the host backends' parallel_for returns when done, but say so)
-    gather->record(static_cast<long>(list.owned_pairs.extent(0)));
+    gather->record(p.n, static_cast<long>(list.owned_pairs.extent(0)));
   }
 }
 
