@@ -5,6 +5,7 @@
 // evaluates the batch on SIMD lanes, then applies the results in the scalar sweep's order: the same
 // additions in the same order, so the forces, torques and histories have the scalar sweep's bits
 // (tests/test_pair_batched.cpp).
+//
 // The batch is gathered in one pass or in two, with the same bits (batch_gather.hpp).
 #include "kdem/types.hpp"
 
@@ -19,6 +20,7 @@
 #include "kdem/contact_hooke_history_lanes.hpp"
 #include "kdem/force_reset.hpp"
 #include "kdem/neighbor_list.hpp"
+#include "kdem/pair_slot.hpp"
 #include "kdem/slab_coloring.hpp"
 
 namespace kdem {
@@ -94,8 +96,6 @@ inline void set3(double* a, int i, const Vec3& u) {
   a[3 * i + 1] = u.y;
   a[3 * i + 2] = u.z;
 }
-
-inline bool nonzero(const Vec3& u) { return u.x != 0.0 || u.y != 0.0 || u.z != 0.0; }
 
 inline lanes::D load(const double* a, int k) {
   lanes::D v;
@@ -233,7 +233,7 @@ void sweep(const Particles& p, const Box& box, const NeighborList& list, const C
           // branch is almost never taken.
           for (int q = 0; q < b.opened; ++q) {
             const int e = b.open[q];
-            if (nonzero(get3(a.history, e))) set3(a.history, e, {0.0, 0.0, 0.0});
+            if (PairSlotEvaluator::nonzero(get3(a.history, e))) set3(a.history, e, {0.0, 0.0, 0.0});
           }
           b.opened = 0;
           b.pairs = 0;
@@ -293,7 +293,7 @@ void sweep(const Particles& p, const Box& box, const NeighborList& list, const C
               continue;
             }
             if (rsq >= radsum * radsum) {
-              if (Friction && nonzero(get3(a.history, e))) set3(a.history, e, {0.0, 0.0, 0.0});
+              if (Friction && PairSlotEvaluator::nonzero(get3(a.history, e))) set3(a.history, e, {0.0, 0.0, 0.0});
               continue;
             }
             if (b.pairs == ContactBatch::kPairs) {  // full in mid-row: the row goes on in the next batch
