@@ -16,10 +16,12 @@
 // with 45-62 % of the listed pairs touching, and 8 % faster at 34 % (60,000, skin 0.05 cm); beyond
 // the cores' own caches a mispredicted test waits on its partner's data. On a 6,000-particle bed
 // settled whole (62 % touching) the sign changed between two hours of the VM (+13 %, then -8 %),
-// and on the CPU hopper (about 3,000 particles; 10-50 % touching) one pass was 10 % faster. So the
-// sweep takes two passes only on large scenes (kTwoPassMinParticles) whose last sweep found at
-// least kTwoPassMinTouchingShare of the listed pairs touching; neither threshold is a located
-// crossover, both lie between cases measured.
+// and on the CPU hopper (about 3,000 particles; 10-50 % touching) one pass was 10 % faster, in its
+// settled phase alone too (gate closed, 3,166 particles, about half the pairs touching: 5-7 %
+// faster than two passes in three interleaved pairs of runs). So the sweep takes two passes only on
+// large scenes (kTwoPassMinParticles) whose last sweep found at least kTwoPassMinTouchingShare of
+// the listed pairs touching; neither threshold is a located crossover, both lie between cases
+// measured.
 #include "kdem/types.hpp"
 
 namespace kdem {
