@@ -67,6 +67,10 @@ add_test(NAME hopper_run
           ${CMAKE_CURRENT_SOURCE_DIR}/cli/hopper_tiny.toml ${CMAKE_CURRENT_BINARY_DIR}/hopper_run)
 set_tests_properties(hopper_run PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
 
+# scripts/hopper-phase-rates on progress lines of known wall times, and its refusals.
+add_test(NAME hopper_phase_rates
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hopper_phase_rates.sh ${CMAKE_SOURCE_DIR}/scripts/hopper-phase-rates)
+
 # End-to-end parametric sweep: cases, tables, reuse of complete cases, the Beverloo fit.
 add_test(NAME hopper_sweep
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hopper_sweep.sh $<TARGET_FILE:kdem>
