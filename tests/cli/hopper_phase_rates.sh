@@ -3,7 +3,7 @@
 # 1000 steps done after 1 s (1000 steps/s since the start) and 3000 after 2 s (1500 steps/s), so
 # its settle phase ran 2000 steps in 1 s; at N = 100 that is 2e5 particle-steps/s. Its static phase
 # has a single line (too short to time); replica 2's flow (dt 1e-6) 4000 steps in 2 s.
-# A log without progress lines and a bad --dt are refused with a reason.
+# A log without progress lines, a missing log and a bad --dt are refused with a reason.
 # Usage: hopper_phase_rates.sh SCRIPT
 set -euo pipefail
 script=$1
@@ -25,4 +25,6 @@ if msg=$(printf 'no progress here\n' | "$py" "$script" - 2>&1); then echo "accep
 grep -q "no hopper progress lines" <<< "$msg"
 if msg=$(printf '%s' "$log" | "$py" "$script" - --dt 0 2>&1); then echo "accepted --dt 0"; exit 1; fi
 grep -q -- "--dt: 0.0 is not a positive time step" <<< "$msg"
+if msg=$("$py" "$script" /nonexistent/run.log 2>&1); then echo "accepted a missing log"; exit 1; fi
+grep -q "/nonexistent/run.log: cannot read it" <<< "$msg"
 echo "hopper-phase-rates: as expected"
