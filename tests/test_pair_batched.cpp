@@ -4,6 +4,7 @@
 // mid-row), compared bit for bit. Builds without lanes (not x86-64, or a device backend) skip this.
 #include <catch2/catch.hpp>
 #include <cstring>
+#include <vector>
 
 #include "helpers.hpp"
 #include "kdem/pair_forces_colored.hpp"
@@ -149,19 +150,28 @@ bool bitwise_equal(const std::vector<double>& a, const std::vector<double>& b) {
 
 }  // namespace
 
-TEST_CASE("the colored sweep on lanes gives the pair-by-pair sweep's bits", "[friction]") {
-  Simulation sim = test::frictional_pile(0, PairKernel::colored);
-  sim.setup();
-  sim.run(80000);  // 0.08 s: landed and compacting, many contacts, some sliding
-  sim.rebuild_neighbors(false);
+namespace {
+
+// Breaks in the sweep's order: places where the next particle in the cell order is not the next
+// index. The sweep runs over the owned pairs of consecutive particles in one loop, so each break
+// starts a new run (pair_forces_batched.hpp).
+int order_breaks(const CellList& cells) {
+  auto sorted = host_copy(cells.sorted);
+  int breaks = 0;
+  for (size_t s = 1; s < sorted.extent(0); ++s) breaks += sorted(s) != sorted(s - 1) + 1 ? 1 : 0;
+  return breaks;
+}
+
+// Both ways of gathering a batch (batch_gather.hpp) against the pair-by-pair sweep, bit for bit.
+void check_sweeps_match_pair_by_pair(const Simulation& sim) {
   const NeighborList& list = sim.neighbor_list();
   const int touching = contacts_with_history(list);
   INFO("contacts " << touching);
   REQUIRE(touching > ContactBatch::kPairs);  // more than one batch, so one ends in mid-row
 
-  // Both ways of gathering a batch (batch_gather.hpp), whichever this pile's touching share would pick.
   const BatchGather gathers[] = {BatchGather::one_pass, BatchGather::two_pass};
-  SECTION("friction: forces, torques and the advanced history") {
+  {
+    INFO("friction: forces, torques and the advanced history");
     const SweepResult a = run_sweeps<true>(sim, list, 3, [](auto&&... args) {
       compute_pair_forces_colored_scalar<true>(args...);
     });
@@ -176,7 +186,8 @@ TEST_CASE("the colored sweep on lanes gives the pair-by-pair sweep's bits", "[fr
       CHECK(bitwise_equal(a.history, b.history));
     }
   }
-  SECTION("frictionless: forces") {
+  {
+    INFO("frictionless: forces");
     NeighborList frictionless;
     frictionless.skin = sim.settings().skin;
     build_neighbor_list(frictionless, sim.particles(), sim.settings().box, sim.cell_list(), false);
@@ -191,6 +202,40 @@ TEST_CASE("the colored sweep on lanes gives the pair-by-pair sweep's bits", "[fr
       });
       CHECK(bitwise_equal(a.f, b.f));
     }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the colored sweep on lanes gives the pair-by-pair sweep's bits", "[friction]") {
+  Simulation sim = test::frictional_pile(0, PairKernel::colored);
+  sim.setup();
+  sim.run(80000);  // 0.08 s: landed and compacting, many contacts, some sliding
+  const int n = sim.particles().n;
+
+  SECTION("in the cell order of a spatial sort: one run of consecutive particles") {
+    sim.rebuild_neighbors(true);
+    INFO("breaks in the cell order " << order_breaks(sim.cell_list()));
+    CHECK(order_breaks(sim.cell_list()) == 0);
+    check_sweeps_match_pair_by_pair(sim);
+  }
+  SECTION("as the steps since the last sort left it") {
+    sim.rebuild_neighbors(false);
+    check_sweeps_match_pair_by_pair(sim);
+  }
+  SECTION("in a random order: runs of one particle, mostly") {
+    std::vector<int> order(n);
+    for (int i = 0; i < n; ++i) order[i] = i;
+    Rng rng(7);
+    for (int i = n - 1; i > 0; --i) std::swap(order[i], order[static_cast<int>(rng.next() % (i + 1))]);
+    IntView device_order("order", n);
+    auto h = Kokkos::create_mirror_view(device_order);
+    for (int i = 0; i < n; ++i) h(i) = order[i];
+    Kokkos::deep_copy(device_order, h);
+    sim.permute(device_order);  // history carried, list rebuilt without a sort
+    INFO("breaks in the cell order " << order_breaks(sim.cell_list()));
+    CHECK(order_breaks(sim.cell_list()) > n / 2);
+    check_sweeps_match_pair_by_pair(sim);
   }
 }
 

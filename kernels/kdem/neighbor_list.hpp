@@ -27,6 +27,8 @@ struct NeighborList {
   // owned_offset(i) + k - first_owned(i). The colored CPU sweep reads only these, as dense streams.
   IntView owned_offset;    // (n + 1) first entry of row i's owned slots
   Int2View owned_pairs;    // (entries, 2) partner index and periodic image of each owned slot
+  IntView owned_owner;     // (entries) the particle that owns each owned slot: with it the CPU sweep runs
+                           // the slots of consecutive particles as one loop (pair_forces_batched.hpp)
   // Shear history, once per pair (empty if frictionless).
   Vec3View history;        // (entries) shear displacement in the owner's orientation
   Int2View history_index;  // (n, capacity) the entry of each slot's pair, from either side
@@ -178,6 +180,7 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
   list.owned_offset = owned_slot_offsets(list.first_owned, list.count);
   const int entries = last_entry(list.owned_offset);
   list.owned_pairs = Int2View(Kokkos::view_alloc(Kokkos::WithoutInitializing, "owned_pairs"), entries, 2);
+  list.owned_owner = IntView(Kokkos::view_alloc(Kokkos::WithoutInitializing, "owned_owner"), entries);
   {
     auto nb = list.neighbors;
     auto images = list.images;
@@ -185,12 +188,14 @@ inline void build_neighbor_list(NeighborList& list, const Particles& p, const Bo
     auto first = list.first_owned;
     auto offset = list.owned_offset;
     auto pairs = list.owned_pairs;
+    auto owner = list.owned_owner;
     Kokkos::parallel_for(
         "kdem::neighbors::owned_pairs", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(int i) {
           for (int k = first(i); k < cnt(i); ++k) {
             const int e = owned_entry(offset, first, i, k);
             pairs(e, 0) = nb(i, k);
             pairs(e, 1) = images(i, k);
+            owner(e) = i;
           }
         });
   }
@@ -288,6 +293,7 @@ inline void gather_history_rows(NeighborList& list, const IntView& order) {
   list.history_next = Vec3View();
   list.history_index = Int2View();
   list.owned_pairs = Int2View();
+  list.owned_owner = IntView();
   list.neighbors = Int2View();
 }
 
