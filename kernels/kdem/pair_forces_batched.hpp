@@ -251,60 +251,96 @@ void sweep(const Particles& p, const Box& box, const NeighborList& list, const C
           ++b.rows;
         };
 
-        // The slab's particles in runs of consecutive indices, and each run's owned slots as one loop
-        // (the owner of each slot from the list): after a spatial sort a slab is one run, and particles
-        // that changed cells since break it into more. A loop per particle over its 3-4 owned slots
-        // ended in a branch that could not be predicted, about one misprediction per particle: the
-        // two-pass sweep of the untiled 60k bed ran 17-19 % faster in one loop (docs/performance.md).
-        // The slots are visited in the order of the loop per particle, so the batches are the same,
-        // and so are the bits. A particle that owns no pair has no row; the loop per particle added
-        // its empty row's zero sums to its force and torque, which changes nothing unless a component
-        // is -0.0, which the gravity reset (m g, zero components +0.0) and the sums never make.
-        bool row_open = false;  // the last slot was not its owner's last: the row goes on
-        int open_owner = -1;
-        for (int s = begin; s < end;) {
-          int run_end = s + 1;
-          while (run_end < end && a.sorted[run_end] == a.sorted[run_end - 1] + 1) ++run_end;
-          const int e_begin = a.owned_offset[a.sorted[s]];
-          const int e_end = a.owned_offset[a.sorted[run_end - 1] + 1];
-          s = run_end;
-          // No software prefetch of later partners: it once bought 15-35 %, but with the history and
-          // pairs packed and the batch evaluated on 8 lanes the sweep ran 2-7 % faster without it, on
-          // the untiled and tiled 60k beds and on the 3k bed alike (docs/performance.md).
-          for (int e = e_begin; e < e_end; ++e) {
-            // Room for this pair, its open slot and its row's record, plus the record of a row that
-            // goes on in the next batch.
-            if (b.pairs == ContactBatch::kPairs || b.opened == ContactBatch::kOpen || b.rows >= ContactBatch::kRows - 1) {
-              if (row_open) close_row(open_owner, false);  // full in mid-row: the row goes on in the next batch
-              flush();
-            }
-            const int i = a.owner[e];
-            const int j = a.pairs[2 * e];
-            const Vec3 del = bx.apply_image(get3(a.x, i) - get3(a.x, j), a.pairs[2 * e + 1]);
-            const double rsq = dot(del, del);
-            const double ri = a.radius[i], rj = a.radius[j];
-            const double radsum = ri + rj;
-            const bool touching = !(rsq >= radsum * radsum);  // NaN counts as touching
-            const int k = b.pairs;
-            if (TwoPass) {
+        // No software prefetch of later partners: it once bought 15-35 %, but with the history and
+        // pairs packed and the batch evaluated on 8 lanes the sweep ran 2-7 % faster without it, on
+        // the untiled and tiled 60k beds and on the 3k bed alike (docs/performance.md).
+        if constexpr (TwoPass) {
+          // The slab's particles in runs of consecutive indices, and each run's owned slots in one
+          // loop (each slot's owner from the list): after a spatial sort a slab is one run, and
+          // particles that changed cells since break it into more. The loop per particle over its 3-4
+          // owned slots ended in a branch that its trip count made hard to predict; in one loop the
+          // two-pass sweep of the untiled 60k bed ran 2-6 % faster (in-process A/B,
+          // docs/performance.md). The one-pass gather, which branches on every pair anyway, ran 2-5 %
+          // slower so, and keeps its loop per particle below.
+          // The slots are visited in the order of the loop per particle, so the batches are the same,
+          // and so are the bits. A particle that owns no pair has no row here, where the loop per
+          // particle added its row's zero sums to its force and torque: that changes nothing unless a
+          // component is -0.0, which the gravity reset (m g: zero components +0.0) and sums of
+          // contact forces never make.
+          bool row_open = false;  // the last slot was not its owner's last: the row goes on
+          int open_owner = -1;
+          for (int s = begin; s < end;) {
+            int run_end = s + 1;
+            while (run_end < end && a.sorted[run_end] == a.sorted[run_end - 1] + 1) ++run_end;
+            const int e_begin = a.owned_offset[a.sorted[s]];
+            const int e_end = a.owned_offset[a.sorted[run_end - 1] + 1];
+            s = run_end;
+            for (int e = e_begin; e < e_end; ++e) {
+              // Room for this pair, its open slot and its row's record, plus the record of a row
+              // that goes on in the next batch.
+              if (b.pairs == ContactBatch::kPairs || b.opened == ContactBatch::kOpen ||
+                  b.rows >= ContactBatch::kRows - 1) {
+                if (row_open) close_row(open_owner, false);  // full in mid-row: the row goes on in the next batch
+                flush();
+              }
+              const int i = a.owner[e];
+              const int j = a.pairs[2 * e];
+              const Vec3 del = bx.apply_image(get3(a.x, i) - get3(a.x, j), a.pairs[2 * e + 1]);
+              const double rsq = dot(del, del);
+              const double radsum = a.radius[i] + a.radius[j];
               // Written whether or not the pair touches; kept (the batch advanced) only if it does.
+              const int k = b.pairs;
               put_separation(b, k, e, j, del, rsq, radsum);
               b.owner[k] = i;
+              const bool touching = !(rsq >= radsum * radsum);  // as the one-pass test: NaN counts as touching
               if (Friction) {
                 b.open[b.opened] = e;
                 b.opened += static_cast<int>(!touching);
               }
               b.pairs = k + static_cast<int>(touching);
-            } else if (touching) {
+              // The row's record, written at each of its slots and kept after the last (no branch).
+              const bool last = e + 1 == a.owned_offset[i + 1];
+              b.row_owner[b.rows] = i;
+              b.row_end[b.rows] = b.pairs;
+              b.row_done[b.rows] = true;
+              b.rows += static_cast<int>(last);
+              row_open = !last;
+              open_owner = i;
+            }
+          }
+        } else {
+          for (int s = begin; s < end; ++s) {
+            const int i = a.sorted[s];
+            const Vec3 xi = get3(a.x, i);
+            const double ri = a.radius[i];
+            const Vec3 vi = get3(a.v, i);
+            const double mi = a.mass[i];
+            const Vec3 wi = Friction ? ri * get3(a.omega, i) : Vec3{0.0, 0.0, 0.0};
+            const int e_end = a.owned_offset[i + 1];
+            for (int e = a.owned_offset[i]; e < e_end; ++e) {
+              const int j = a.pairs[2 * e];
+              const Vec3 del = bx.apply_image(xi - get3(a.x, j), a.pairs[2 * e + 1]);
+              const double rsq = dot(del, del);
+              const double rj = a.radius[j];
+              const double radsum = ri + rj;
+              if (rsq >= radsum * radsum) {
+                if (Friction && PairSlotEvaluator::nonzero(get3(a.history, e))) set3(a.history, e, {0.0, 0.0, 0.0});
+                continue;
+              }
+              if (b.pairs == ContactBatch::kPairs) {  // full in mid-row: the row goes on in the next batch
+                close_row(i, false);
+                flush();
+              }
+              const int k = b.pairs++;
               put_separation(b, k, e, j, del, rsq, radsum);
-              b.mi[k] = a.mass[i];
+              b.mi[k] = mi;
               b.mj[k] = a.mass[j];
-              const Vec3 vr = get3(a.v, i) - get3(a.v, j);
+              const Vec3 vr = vi - get3(a.v, j);
               b.vx[k] = vr.x;
               b.vy[k] = vr.y;
               b.vz[k] = vr.z;
               if (Friction) {
-                const Vec3 ws = ri * get3(a.omega, i) + rj * get3(a.omega, j);
+                const Vec3 ws = wi + rj * get3(a.omega, j);
                 b.wx[k] = ws.x;
                 b.wy[k] = ws.y;
                 b.wz[k] = ws.z;
@@ -313,18 +349,9 @@ void sweep(const Particles& p, const Box& box, const NeighborList& list, const C
                 b.sy[k] = shear.y;
                 b.sz[k] = shear.z;
               }
-              b.pairs = k + 1;
-            } else if (Friction && PairSlotEvaluator::nonzero(get3(a.history, e))) {
-              set3(a.history, e, {0.0, 0.0, 0.0});
             }
-            // The row's record, written at each of its slots and kept after the last (no branch).
-            const bool last = e + 1 == a.owned_offset[i + 1];
-            b.row_owner[b.rows] = i;
-            b.row_end[b.rows] = b.pairs;
-            b.row_done[b.rows] = true;
-            b.rows += static_cast<int>(last);
-            row_open = !last;
-            open_owner = i;
+            close_row(i, true);
+            if (b.rows == ContactBatch::kRows) flush();
           }
         }
         flush();
