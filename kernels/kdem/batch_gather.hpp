@@ -1,15 +1,15 @@
 #pragma once
 // How the CPU pair sweep on lanes (pair_forces_batched.hpp) gathers a batch of touching pairs, and
-// the choice of it sweep by sweep. Both gathers give the same bits, so the choice never changes a
-// result, only the time.
+// the choice of it sweep by sweep. Both gathers give the same bits (an open pair's history of -0.0
+// aside: pair_forces_batched.hpp), so the choice never changes a result, only the time.
 //
 // - One pass: each pair's separation is tested and, if it touches, the rest of its data gathered at
 //   once. The test is a branch, predicted well when most listed pairs are apart (a flowing hopper:
 //   10-40 % of the pairs within the skin touch) and mispredicted often when about as many touch as
 //   not (a settled bed: 59 %).
-// - Two passes: the separations of all pairs are written to the batch, kept only for the touching
-//   ones (no branch on the test), then the touching pairs' velocities, spins, masses and shear are
-//   gathered. More work per pair, no mispredicted test.
+// - Two passes: the separations and shear histories of all pairs are moved to the batch, kept only
+//   for the touching ones (no branch on the test), then the touching pairs' velocities, spins and
+//   masses are gathered. More work per pair, no mispredicted test.
 //
 // Measured on this project's Zen 5, frictional sweep, 2 threads (docs/performance.md, "A gather in
 // two passes"): on beds settled whole of 20,000 and 60,000 particles two passes were 13-27 % faster

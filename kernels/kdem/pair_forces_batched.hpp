@@ -39,10 +39,6 @@ struct ContactBatch {
   alignas(64) double lx[kPairs], ly[kPairs], lz[kPairs];  // torque lever
   int slot[kPairs], partner[kPairs], owner[kPairs];
   int pairs = 0;
-  // The two-pass gather's open contacts since the last flush (pair slots), whose history is deleted.
-  static constexpr int kOpen = 128;
-  int open[kOpen];
-  int opened = 0;
   // Per row: the owner, where its pairs end, and whether the row ends in this batch.
   int row_owner[kRows], row_end[kRows];
   bool row_done[kRows];
@@ -119,8 +115,8 @@ inline void put_separation(ContactBatch& b, int k, int e, int j, const Vec3& del
   b.radsum[k] = radsum;
 }
 
-// The second pass of the two-pass gather: the touching pairs' relative velocity, spin sum, masses and
-// shear, in a loop whose trip count is the batch's.
+// The second pass of the two-pass gather: the touching pairs' relative velocity, spin sum and masses,
+// in a loop whose trip count is the batch's (their shear came with the first pass).
 template <bool Friction>
 inline void gather_kinematics(ContactBatch& b, const SweepArrays& a) {
   for (int k = 0; k < b.pairs; ++k) {
@@ -136,10 +132,6 @@ inline void gather_kinematics(ContactBatch& b, const SweepArrays& a) {
       b.wx[k] = ws.x;
       b.wy[k] = ws.y;
       b.wz[k] = ws.z;
-      const Vec3 shear = get3(a.history, b.slot[k]);
-      b.sx[k] = shear.x;
-      b.sy[k] = shear.y;
-      b.sz[k] = shear.z;
     }
   }
 }
@@ -233,14 +225,6 @@ void sweep(const Particles& p, const Box& box, const NeighborList& list, const C
           }
           fi = row_f;
           lever_i = row_lever;
-          // The two-pass gather's open contacts: their history is deleted, written only when there is
-          // something to delete (the one-pass rule, which the scalar sweep shares), in a loop whose
-          // branch is almost never taken.
-          for (int q = 0; q < b.opened; ++q) {
-            const int e = b.open[q];
-            if (PairSlotEvaluator::nonzero(get3(a.history, e))) set3(a.history, e, {0.0, 0.0, 0.0});
-          }
-          b.opened = 0;
           b.pairs = 0;
           b.rows = 0;
         };
@@ -276,10 +260,9 @@ void sweep(const Particles& p, const Box& box, const NeighborList& list, const C
             const int e_end = a.owned_offset[a.sorted[run_end - 1] + 1];
             s = run_end;
             for (int e = e_begin; e < e_end; ++e) {
-              // Room for this pair, its open slot and its row's record, plus the record of a row
-              // that goes on in the next batch.
-              if (b.pairs == ContactBatch::kPairs || b.opened == ContactBatch::kOpen ||
-                  b.rows >= ContactBatch::kRows - 1) {
+              // Room for this pair and its row's record, plus the record of a row that goes on in the
+              // next batch.
+              if (b.pairs == ContactBatch::kPairs || b.rows >= ContactBatch::kRows - 1) {
                 if (row_open) close_row(open_owner, false);  // full in mid-row: the row goes on in the next batch
                 flush();
               }
@@ -294,8 +277,19 @@ void sweep(const Particles& p, const Box& box, const NeighborList& list, const C
               b.owner[k] = i;
               const bool touching = !(rsq >= radsum * radsum);  // as the one-pass test: NaN counts as touching
               if (Friction) {
-                b.open[b.opened] = e;
-                b.opened += static_cast<int>(!touching);
+                // The pair's history moves into the batch and its slot is cleared: the apply writes a
+                // touching pair's advanced shear back, and an open pair's history stays deleted. The
+                // loop per particle deletes only a history that is not zero, so the bits differ only
+                // where an open pair's history is -0.0 (the law's updates of a history that starts at
+                // +0.0 make -0.0 only through an underflow in the Coulomb cap), and both are no
+                // history to the law. Without a list of the open pairs, a test of each one's history
+                // after the apply, and the shear's gather in the second pass, the two-pass sweep ran
+                // 6-8 % faster (in-process A/B, docs/performance.md).
+                const Vec3 shear = get3(a.history, e);
+                b.sx[k] = shear.x;
+                b.sy[k] = shear.y;
+                b.sz[k] = shear.z;
+                set3(a.history, e, {0.0, 0.0, 0.0});
               }
               b.pairs = k + static_cast<int>(touching);
               // The row's record, written at each of its slots and kept after the last (no branch).
