@@ -235,8 +235,8 @@ void sweep(const Particles& p, const Box& box, const NeighborList& list, const C
           ++b.rows;
         };
 
-        // No software prefetch of later partners: it once bought 15-35 %, but with the history and
-        // pairs packed and the batch evaluated on 8 lanes the sweep ran 2-7 % faster without it, on
+        // No software prefetch of later pairs' partners: it once bought 15-35 %, but with the history
+        // and pairs packed and the batch evaluated on 8 lanes the sweep ran 2-7 % faster without it, on
         // the untiled and tiled 60k beds and on the 3k bed alike (docs/performance.md).
         if constexpr (TwoPass) {
           // The slab's particles in runs of consecutive indices, and each run's owned slots in one
@@ -268,6 +268,15 @@ void sweep(const Particles& p, const Box& box, const NeighborList& list, const C
               }
               const int i = a.owner[e];
               const int j = a.pairs[2 * e];
+              // The partner's lines that the second pass and the apply read and write, asked for a
+              // batch ahead of them (no software prefetch of later pairs' positions: above). In an
+              // in-process A/B on the untiled 60k bed the sweep's median ran 4-6 % faster and a
+              // 10-step run's 4-5 % in 4 of 4 rounds, the best times level (docs/performance.md).
+              __builtin_prefetch(a.v + 3 * j);
+              __builtin_prefetch(a.omega + 3 * j);
+              __builtin_prefetch(a.mass + j);
+              __builtin_prefetch(a.f + 3 * j, 1);
+              __builtin_prefetch(a.torque + 3 * j, 1);
               const Vec3 del = bx.apply_image(get3(a.x, i) - get3(a.x, j), a.pairs[2 * e + 1]);
               const double rsq = dot(del, del);
               const double radsum = a.radius[i] + a.radius[j];
