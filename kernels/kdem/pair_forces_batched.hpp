@@ -273,10 +273,12 @@ void sweep(const Particles& p, const Box& box, const NeighborList& list, const C
               // in-process A/B on the untiled 60k bed the sweep's median ran 4-6 % faster and a
               // 10-step run's 4-5 % in 4 of 4 rounds, the best times level (docs/performance.md).
               __builtin_prefetch(a.v + 3 * j);
-              __builtin_prefetch(a.omega + 3 * j);
               __builtin_prefetch(a.mass + j);
               __builtin_prefetch(a.f + 3 * j, 1);
-              __builtin_prefetch(a.torque + 3 * j, 1);
+              if (Friction) {
+                __builtin_prefetch(a.omega + 3 * j);
+                __builtin_prefetch(a.torque + 3 * j, 1);
+              }
               const Vec3 del = bx.apply_image(get3(a.x, i) - get3(a.x, j), a.pairs[2 * e + 1]);
               const double rsq = dot(del, del);
               const double radsum = a.radius[i] + a.radius[j];
