@@ -3,10 +3,112 @@
 // color after color, the slabs of one color in parallel, handed out dynamically (slabs differ in
 // work), and each slab's particles serially in the cell order of the last neighbour build. Which
 // slab runs on which thread never changes a result: slabs of one color share no particle.
+//
+// On a host backend all colors run in one parallel region: one team of all the host threads, with a
+// team barrier between colors. A parallel region per color (a dynamic RangePolicy) cost about 4-7
+// us each on the 2-core development machine, against about 1 us for a barrier: at 3,000 particles
+// (the CPU hopper) a step's sweep takes about 100 us, so that was a tenth of it
+// (docs/performance.md). On a device backend, and where the host has more threads than one team may
+// hold, each color is a parallel region of its own.
+#include <type_traits>
+
 #include "kdem/cell_list.hpp"
 #include "kdem/slab_coloring.hpp"
 
 namespace kdem {
+
+namespace colored_sweep_detail {
+
+// The colors of `coloring` in one team of host threads (see above). Within a color each thread
+// first takes the slabs of its own share (a run of the color's slabs, in order, holding about
+// 1/threads of its particles) from the front, then those still left in the others' shares from the
+// back. So a thread sweeps the same slabs step after step, which keeps their particles in its
+// core's cache, and the seam's pass (integrate_joined.hpp), which also cuts the particles in order,
+// finds them there. Handed out from one counter instead, the slabs moved between the cores from
+// step to step: 10 steps of a settled 3,000-particle bed took 1.4 times as long (docs/performance.md).
+template <class SlabSweep>
+struct TeamOfColors {
+  using Policy = Kokkos::TeamPolicy<ExecSpace>;
+  using Member = typename Policy::member_type;
+  // Per color and thread, the slabs [lo, hi) of its share not yet taken, as hi << 32 | lo, in a
+  // cache line of its own (kStride words).
+  using Range = unsigned long long;
+  using Ranges = Kokkos::View<Range*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
+  static constexpr int kStride = 8;
+
+  IntView cell_start, slabs;
+  const int* offsets;  // coloring.offsets: host memory, read by host threads only
+  int colors, per_slab;
+  SlabSweep sweep;
+
+  static size_t scratch_bytes(int colors, int threads) {
+    return Ranges::shmem_size(static_cast<size_t>(colors) * threads * kStride);
+  }
+
+  KOKKOS_INLINE_FUNCTION static Range pack(int lo, int hi) {
+    return (static_cast<Range>(static_cast<unsigned>(hi)) << 32) | static_cast<unsigned>(lo);
+  }
+  KOKKOS_INLINE_FUNCTION static int lo_of(Range r) { return static_cast<int>(r & 0xffffffffull); }
+  KOKKOS_INLINE_FUNCTION static int hi_of(Range r) { return static_cast<int>(r >> 32); }
+
+  // Takes the first (front) or last slab left in *range; -1 when none is.
+  KOKKOS_INLINE_FUNCTION static int take(Range* range, bool front) {
+    Range old = Kokkos::atomic_fetch_add(range, Range(0));
+    for (;;) {
+      const int lo = lo_of(old), hi = hi_of(old);
+      if (lo >= hi) return -1;
+      const Range want = front ? pack(lo + 1, hi) : pack(lo, hi - 1);
+      const Range seen = Kokkos::atomic_compare_exchange(range, old, want);
+      if (seen == old) return front ? lo : hi - 1;
+      old = seen;
+    }
+  }
+
+  long particles_of(int q) const {
+    const int slab = slabs(q);
+    return cell_start((slab + 1) * per_slab) - cell_start(slab * per_slab);
+  }
+
+  // Thread t's share of color c: a run of its slabs holding about 1/threads of its particles (the
+  // run's first slab is the first whose particles before it reach t/threads of the color's).
+  Range share(int c, int t, int threads) const {
+    long total = 0;
+    for (int q = offsets[c]; q < offsets[c + 1]; ++q) total += particles_of(q);
+    int lo = offsets[c + 1], hi = offsets[c + 1];
+    long before = 0;
+    for (int q = offsets[c]; q < offsets[c + 1]; ++q) {
+      if (lo == offsets[c + 1] && before * threads >= t * total) lo = q;
+      if (before * threads >= (t + 1) * total) {
+        hi = q;
+        break;
+      }
+      before += particles_of(q);
+    }
+    if (t == threads - 1) hi = offsets[c + 1];
+    if (hi < lo) hi = lo;
+    return pack(lo, hi);
+  }
+
+  void operator()(const Member& m) const {
+    const int t = m.team_rank(), threads = m.team_size();
+    Ranges ranges(m.team_scratch(0), static_cast<size_t>(colors) * threads * kStride);
+    auto range = [&](int c, int u) { return &ranges((c * threads + u) * kStride); };
+    for (int c = 0; c < colors; ++c) *range(c, t) = share(c, t, threads);  // each thread writes its own
+    m.team_barrier();
+    for (int c = 0; c < colors; ++c) {
+      if (c > 0) m.team_barrier();  // color c - 1 is swept and its writes are seen
+      for (int k = 0; k < threads; ++k) {
+        Range* r = range(c, (t + k) % threads);
+        for (int q = take(r, k == 0); q >= 0; q = take(r, k == 0)) {
+          const int slab = slabs(q);
+          sweep(cell_start(slab * per_slab), cell_start((slab + 1) * per_slab));
+        }
+      }
+    }
+  }
+};
+
+}  // namespace colored_sweep_detail
 
 // Calls sweep(begin, end) once for every slab, where [begin, end) are the slab's positions in
 // cells.sorted (its particles are cells.sorted(s) for s in that range, in that order).
@@ -16,6 +118,19 @@ void for_each_slab_by_color(const char* label, const CellList& cells, const Slab
   auto cell_start = cells.cell_start;
   auto slabs = coloring.slabs;
   const int per_slab = cells.grid.cells_per_slab();
+  if constexpr (std::is_same<ExecSpace, Kokkos::DefaultHostExecutionSpace>::value) {
+    using Team = colored_sweep_detail::TeamOfColors<SlabSweep>;
+    const Team team{cell_start, slabs, coloring.offsets.data(), coloring.colors(), per_slab, sweep};
+    const int threads = static_cast<int>(ExecSpace().concurrency());
+    const typename Team::Policy probe(1, 1);
+    const size_t scratch = Team::scratch_bytes(coloring.colors(), threads);
+    if (coloring.colors() > 0 && threads <= probe.team_size_max(team, Kokkos::ParallelForTag()) &&
+        scratch <= static_cast<size_t>(Team::Policy::scratch_size_max(0))) {
+      Kokkos::parallel_for(label, typename Team::Policy(1, threads).set_scratch_size(0, Kokkos::PerTeam(scratch)),
+                           team);
+      return;
+    }
+  }
   for (int color = 0; color < coloring.colors(); ++color) {
     Kokkos::parallel_for(
         label,

@@ -1,0 +1,73 @@
+// The schedule of the colored pair sweeps (kernels/kdem/colored_sweep.hpp): every slab swept once,
+// and every slab of a color only after all of the previous color's slabs are done (the two
+// properties that make the sweep free of races). ctest runs this with 1 and with 2 threads; with
+// more than one, the slabs' uneven work makes threads finish their shares at different times and
+// take slabs from each other's.
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <vector>
+
+#include "kdem/colored_sweep.hpp"
+
+using namespace kdem;
+
+namespace {
+
+// A cell list of `sizes.size()` slabs of one cell each, slab s holding sizes[s] particles.
+CellList slabs_of_sizes(const std::vector<int>& sizes) {
+  CellList cells;
+  cells.grid.n[2] = static_cast<int>(sizes.size());  // the slowest axis: one cell per slab
+  cells.grid.order[0] = 0, cells.grid.order[1] = 1, cells.grid.order[2] = 2;
+  cells.cell_start = IntView("cell_start", sizes.size() + 1);
+  auto start = Kokkos::create_mirror_view(cells.cell_start);
+  start(0) = 0;
+  for (size_t s = 0; s < sizes.size(); ++s) start(s + 1) = start(s) + sizes[s];
+  Kokkos::deep_copy(cells.cell_start, start);
+  return cells;
+}
+
+}  // namespace
+
+TEST_CASE("the colored schedule sweeps every slab once, each color after the one before", "[neighbor]") {
+  for (int periodic = 0; periodic < 2; ++periodic)
+    for (int nslabs : {1, 2, 3, 4, 7, 13, 40, 63}) {
+      INFO(nslabs << " slabs, " << (periodic ? "periodic" : "open"));
+      std::vector<int> sizes(nslabs);
+      for (int s = 0; s < nslabs; ++s) sizes[s] = 1 + (7 * s) % 5;  // every slab holds a particle
+      const CellList cells = slabs_of_sizes(sizes);
+      const SlabColoring coloring = color_slabs(nslabs, periodic != 0);
+      auto start = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cells.cell_start);
+      // slab_at(begin): the slab whose particles start at `begin` (the slabs are not empty).
+      IntView slab_at("slab_at", start(nslabs));
+      auto slab_at_h = Kokkos::create_mirror_view(slab_at);
+      for (int s = 0; s < nslabs; ++s) slab_at_h(start(s)) = s;
+      Kokkos::deep_copy(slab_at, slab_at_h);
+
+      IntView visits("visits", nslabs), began("began", nslabs), ended("ended", nslabs);
+      Kokkos::View<int, MemSpace> clock("clock");
+      Kokkos::View<double*, MemSpace> sink("sink", nslabs);
+      for_each_slab_by_color("test", cells, coloring, KOKKOS_LAMBDA(int begin, int end) {
+        const int s = slab_at(begin);
+        Kokkos::atomic_add(&visits(s), 1);
+        began(s) = Kokkos::atomic_fetch_add(&clock(), 1);
+        double w = 1.0;  // uneven work: (end - begin) x 20,000 steps of a chain the compiler cannot drop
+        for (int k = 0; k < (end - begin) * 20000; ++k) w = w * 0.999999 + 1e-9;
+        sink(s) = w;
+        ended(s) = Kokkos::atomic_fetch_add(&clock(), 1);
+      });
+      Kokkos::fence();
+      auto visits_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), visits);
+      auto began_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), began);
+      auto ended_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ended);
+      auto order = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), coloring.slabs);
+      for (int s = 0; s < nslabs; ++s) REQUIRE(visits_h(s) == 1);
+      for (int c = 1; c < coloring.colors(); ++c) {
+        int last_end = -1, first_begin = 1 << 30;
+        for (int q = coloring.offsets[c - 1]; q < coloring.offsets[c]; ++q) last_end = std::max(last_end, ended_h(order(q)));
+        for (int q = coloring.offsets[c]; q < coloring.offsets[c + 1]; ++q)
+          first_begin = std::min(first_begin, began_h(order(q)));
+        INFO("color " << c);
+        REQUIRE(first_begin > last_end);
+      }
+    }
+}
