@@ -26,7 +26,13 @@ namespace colored_sweep_detail {
 // core's cache, and the seam's pass (integrate_joined.hpp), which also cuts the particles in order,
 // finds them there. Handed out from one counter instead, the slabs moved between the cores from
 // step to step: 10 steps of a settled 3,000-particle bed took 1.4 times as long (docs/performance.md).
-template <class SlabSweep>
+// No pass after the colors (for_each_slab_by_color).
+struct NoPassAfter {
+  KOKKOS_INLINE_FUNCTION int count() const { return 0; }
+  KOKKOS_INLINE_FUNCTION double operator()(int, double running_max) const { return running_max; }
+};
+
+template <class SlabSweep, class PassAfter>
 struct TeamOfColors {
   using Policy = Kokkos::TeamPolicy<ExecSpace>;
   using Member = typename Policy::member_type;
@@ -35,14 +41,18 @@ struct TeamOfColors {
   using Range = unsigned long long;
   using Ranges = Kokkos::View<Range*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
   static constexpr int kStride = 8;
+  static constexpr int kMaxThreads = 64;  // the maxima below are on the caller's stack
 
   IntView cell_start, slabs;
   const int* offsets;  // coloring.offsets: host memory, read by host threads only
   int colors, per_slab;
   SlabSweep sweep;
+  PassAfter after;
+  double* maxima;  // each thread's largest result of `after`, kStride apart (host memory)
 
+  // The shares of the colors and of the pass after them.
   static size_t scratch_bytes(int colors, int threads) {
-    return Ranges::shmem_size(static_cast<size_t>(colors) * threads * kStride);
+    return Ranges::shmem_size(static_cast<size_t>(colors + 1) * threads * kStride);
   }
 
   KOKKOS_INLINE_FUNCTION static Range pack(int lo, int hi) {
@@ -89,11 +99,19 @@ struct TeamOfColors {
     return pack(lo, hi);
   }
 
+  // Thread t's share of the pass after the colors: a run of about 1/threads of its items.
+  static Range share_of_pass(int count, int t, int threads) {
+    const long lo = static_cast<long>(count) * t / threads, hi = static_cast<long>(count) * (t + 1) / threads;
+    return pack(static_cast<int>(lo), static_cast<int>(hi));
+  }
+
   void operator()(const Member& m) const {
     const int t = m.team_rank(), threads = m.team_size();
-    Ranges ranges(m.team_scratch(0), static_cast<size_t>(colors) * threads * kStride);
+    Ranges ranges(m.team_scratch(0), static_cast<size_t>(colors + 1) * threads * kStride);
     auto range = [&](int c, int u) { return &ranges((c * threads + u) * kStride); };
     for (int c = 0; c < colors; ++c) *range(c, t) = share(c, t, threads);  // each thread writes its own
+    const int pass_items = after.count();
+    *range(colors, t) = share_of_pass(pass_items, t, threads);
     m.team_barrier();
     for (int c = 0; c < colors; ++c) {
       if (c > 0) m.team_barrier();  // color c - 1 is swept and its writes are seen
@@ -105,30 +123,47 @@ struct TeamOfColors {
         }
       }
     }
+    if (pass_items == 0) return;
+    m.team_barrier();  // every slab is swept
+    double running_max = 0.0;
+    for (int k = 0; k < threads; ++k) {
+      Range* r = range(colors, (t + k) % threads);
+      for (int b = take(r, k == 0); b >= 0; b = take(r, k == 0)) running_max = after(b, running_max);
+    }
+    maxima[t * kStride] = running_max;
   }
 };
 
 }  // namespace colored_sweep_detail
 
 // Calls sweep(begin, end) once for every slab, where [begin, end) are the slab's positions in
-// cells.sorted (its particles are cells.sorted(s) for s in that range, in that order).
-template <class SlabSweep>
-void for_each_slab_by_color(const char* label, const CellList& cells, const SlabColoring& coloring,
-                            const SlabSweep& sweep) {
+// cells.sorted (its particles are cells.sorted(s) for s in that range, in that order); then, once
+// every slab is swept, after(b, running_max) for every b in [0, after.count()), in any order and on
+// any thread. Returns the largest of 0 and the values after() returned (each call gets the largest
+// so far of its thread). On a host backend the pass after the colors runs in the colors' parallel
+// region, which saves one region per step where the seam of two steps follows the sweep
+// (Simulation::run).
+template <class SlabSweep, class PassAfter>
+double for_each_slab_by_color_then(const char* label, const CellList& cells, const SlabColoring& coloring,
+                                   const SlabSweep& sweep, const PassAfter& after) {
   auto cell_start = cells.cell_start;
   auto slabs = coloring.slabs;
   const int per_slab = cells.grid.cells_per_slab();
   if constexpr (std::is_same<ExecSpace, Kokkos::DefaultHostExecutionSpace>::value) {
-    using Team = colored_sweep_detail::TeamOfColors<SlabSweep>;
-    const Team team{cell_start, slabs, coloring.offsets.data(), coloring.colors(), per_slab, sweep};
+    using Team = colored_sweep_detail::TeamOfColors<SlabSweep, PassAfter>;
+    double maxima[Team::kMaxThreads * Team::kStride];
+    const Team team{cell_start, slabs, coloring.offsets.data(), coloring.colors(), per_slab, sweep, after, maxima};
     const int threads = static_cast<int>(ExecSpace().concurrency());
     const typename Team::Policy probe(1, 1);
     const size_t scratch = Team::scratch_bytes(coloring.colors(), threads);
-    if (coloring.colors() > 0 && threads <= probe.team_size_max(team, Kokkos::ParallelForTag()) &&
+    if (threads <= Team::kMaxThreads && threads <= probe.team_size_max(team, Kokkos::ParallelForTag()) &&
         scratch <= static_cast<size_t>(Team::Policy::scratch_size_max(0))) {
       Kokkos::parallel_for(label, typename Team::Policy(1, threads).set_scratch_size(0, Kokkos::PerTeam(scratch)),
                            team);
-      return;
+      double result = 0.0;
+      if (after.count() > 0)
+        for (int t = 0; t < threads; ++t) result = maxima[t * Team::kStride] > result ? maxima[t * Team::kStride] : result;
+      return result;
     }
   }
   for (int color = 0; color < coloring.colors(); ++color) {
@@ -141,6 +176,20 @@ void for_each_slab_by_color(const char* label, const CellList& cells, const Slab
           sweep(cell_start(slab * per_slab), cell_start((slab + 1) * per_slab));
         });
   }
+  double result = 0.0;
+  if (after.count() > 0) {
+    Kokkos::parallel_reduce(
+        label, Kokkos::RangePolicy<ExecSpace, Kokkos::Schedule<Kokkos::Dynamic>>(0, after.count()),
+        KOKKOS_LAMBDA(int b, double& local_max) { local_max = after(b, local_max); }, Kokkos::Max<double>(result));
+    result = result > 0.0 ? result : 0.0;
+  }
+  return result;
+}
+
+template <class SlabSweep>
+void for_each_slab_by_color(const char* label, const CellList& cells, const SlabColoring& coloring,
+                            const SlabSweep& sweep) {
+  for_each_slab_by_color_then(label, cells, coloring, sweep, colored_sweep_detail::NoPassAfter{});
 }
 
 }  // namespace kdem

@@ -177,15 +177,17 @@ inline void evaluate(ContactBatch& b, const HookeParams& hp, double dt, bool upd
 
 namespace batched_detail {
 
-// Adds the touching pairs it evaluates to *touched (if not null).
-template <bool Friction, bool TwoPass>
-void sweep(const Particles& p, const Box& box, const NeighborList& list, const CellList& cells,
-           const SlabColoring& coloring, const HookeParams& hp, double dt, bool update_history, long* touched) {
+// Adds the touching pairs it evaluates to *touched (if not null); then runs `after` in the sweep's
+// parallel region and returns its result (for_each_slab_by_color_then).
+template <bool Friction, bool TwoPass, class PassAfter>
+double sweep(const Particles& p, const Box& box, const NeighborList& list, const CellList& cells,
+             const SlabColoring& coloring, const HookeParams& hp, double dt, bool update_history, long* touched,
+             const PassAfter& after) {
   const SweepArrays a = sweep_arrays(p, list, cells);
   const Box bx = box;
   const HookeParams contact = hp;
 
-  for_each_slab_by_color(
+  return for_each_slab_by_color_then(
       Friction ? "kdem::pair_forces_batched<friction>" : "kdem::pair_forces_batched<frictionless>", cells, coloring,
       KOKKOS_LAMBDA(int begin, int end) {
         ContactBatch b;
@@ -361,29 +363,44 @@ void sweep(const Particles& p, const Box& box, const NeighborList& list, const C
         }
         flush();
         if (touched != nullptr) Kokkos::atomic_add(touched, slab_touching);  // once per slab
-      });
+      },
+      after);
 }
 
 }  // namespace batched_detail
 
 // Overwrites f (and, with friction, torque) with the pair contact forces plus m g, as
 // compute_pair_forces_colored_scalar. The batch is gathered as `gather` picks (batch_gather.hpp),
-// and the sweep's touching share recorded in it; without one, in one pass.
+// and the sweep's touching share recorded in it; without one, in one pass. Then runs `after` in the
+// sweep's parallel region once every slab is swept, and returns its result
+// (for_each_slab_by_color_then, colored_sweep.hpp).
+template <bool Friction, class PassAfter>
+double compute_pair_forces_colored_batched_then(const Particles& p, const Box& box, const NeighborList& list,
+                                                const CellList& cells, const SlabColoring& coloring,
+                                                const HookeParams& hp, const Vec3& gravity, double dt,
+                                                bool update_history, ForceStart start, GatherChoice* gather,
+                                                const PassAfter& after) {
+  if (start == ForceStart::reset) reset_forces_to_gravity<Friction>(p, gravity);
+  long* touched = gather != nullptr ? gather->touched.data() : nullptr;
+  const double result =
+      gather != nullptr && gather->pick() == BatchGather::two_pass
+          ? batched_detail::sweep<Friction, true>(p, box, list, cells, coloring, hp, dt, update_history, touched, after)
+          : batched_detail::sweep<Friction, false>(p, box, list, cells, coloring, hp, dt, update_history, touched,
+                                                   after);
+  if (gather != nullptr) {
+    Kokkos::fence();  // the count is complete (the host backends' parallel_for returns when done, but say so)
+    gather->record(p.n, static_cast<long>(list.owned_pairs.extent(0)));
+  }
+  return result;
+}
+
 template <bool Friction>
 void compute_pair_forces_colored_batched(const Particles& p, const Box& box, const NeighborList& list,
                                          const CellList& cells, const SlabColoring& coloring, const HookeParams& hp,
                                          const Vec3& gravity, double dt, bool update_history,
                                          ForceStart start = ForceStart::reset, GatherChoice* gather = nullptr) {
-  if (start == ForceStart::reset) reset_forces_to_gravity<Friction>(p, gravity);
-  long* touched = gather != nullptr ? gather->touched.data() : nullptr;
-  if (gather != nullptr && gather->pick() == BatchGather::two_pass)
-    batched_detail::sweep<Friction, true>(p, box, list, cells, coloring, hp, dt, update_history, touched);
-  else
-    batched_detail::sweep<Friction, false>(p, box, list, cells, coloring, hp, dt, update_history, touched);
-  if (gather != nullptr) {
-    Kokkos::fence();  // the count is complete (the host backends' parallel_for returns when done, but say so)
-    gather->record(p.n, static_cast<long>(list.owned_pairs.extent(0)));
-  }
+  compute_pair_forces_colored_batched_then<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history,
+                                                     start, gather, colored_sweep_detail::NoPassAfter{});
 }
 
 }  // namespace kdem

@@ -215,12 +215,16 @@ double Simulation::first_half_step() {
   return max_d2;
 }
 
-void Simulation::forces_after_drift(double max_disp_sq) {
+void Simulation::rebuild_if_drifted(double max_disp_sq) {
   const double half_skin = 0.5 * s_.skin;
   if (max_disp_sq > half_skin * half_skin) {
     const bool reorder = s_.reorder_every > 0 && (list_.builds % s_.reorder_every) == 0;
     rebuild_neighbors(reorder);  // permutes f and torque with the particles: a reset stays a reset
   }
+}
+
+void Simulation::forces_after_drift(double max_disp_sq) {
+  rebuild_if_drifted(max_disp_sq);
   const ForceStart start = reset_in_first_half() ? ForceStart::already_reset : ForceStart::reset;
   compute_forces(true, start, !walls_in_second_half());
 }
@@ -263,6 +267,45 @@ double Simulation::second_half_and_next_first_half() {
                                                   x_ref, reset, s_.gravity);
 }
 
+// The colored sweep on lanes runs the seam in its own parallel region, after its last color
+// (colored_sweep.hpp): one region per step instead of two, which cost about 6 us each on the 2-core
+// development machine, where the CPU hopper's step takes about 150 us. The same operations on
+// each particle in the same order as forces_after_drift then second_half_and_next_first_half, so
+// the same bits.
+double Simulation::forces_and_seam(double max_disp_sq) {
+#if KDEM_CPU_LANES
+  if (pair_kernel_ == PairKernel::colored) {
+    rebuild_if_drifted(max_disp_sq);
+    const bool with_walls = walls_in_second_half();
+    const int nw = with_walls ? refresh_wall_candidates() : 0;
+    const ForceStart start = reset_in_first_half() ? ForceStart::already_reset : ForceStart::reset;
+    if (with_walls && wall_friction_) return sweep_then_seam<true, true>(true, nw, start);
+    if (friction_ || wall_friction_) return sweep_then_seam<true, false>(with_walls, nw, start);
+    return sweep_then_seam<false, false>(with_walls, nw, start);
+  }
+#endif
+  forces_after_drift(max_disp_sq);
+  return second_half_and_next_first_half();
+}
+
+template <bool Rotation, bool WallFriction>
+double Simulation::sweep_then_seam(bool with_walls, int nwalls, ForceStart start) {
+#if KDEM_CPU_LANES
+  const SeamBlocks<Rotation, WallFriction> seam(p_, with_walls, walls_, nwalls, wall_candidates_, wall_history_, s_.dt,
+                                                list_.x_at_build, reset_in_first_half(), s_.gravity);
+  if constexpr (Rotation) {  // particle friction turns them: without rotation there is none
+    if (friction_)
+      return compute_pair_forces_colored_batched_then<true>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity,
+                                                            s_.dt, true, start, &gather_, seam);
+  }
+  return compute_pair_forces_colored_batched_then<false>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity,
+                                                         s_.dt, true, start, &gather_, seam);
+#else
+  (void)with_walls, (void)nwalls, (void)start;
+  throw std::logic_error("sweep_then_seam: the colored sweep on lanes is not built for this backend");
+#endif
+}
+
 void Simulation::step() {
   forces_after_drift(first_half_step());
   second_half_step();
@@ -272,7 +315,8 @@ void Simulation::step() {
 
 // Steps in runs that end where a health check is due. Inside a run, the second half of each step
 // and the first half of the next share one pass (integrate_joined.hpp): the same operations on each
-// particle in the same order, so the same bits as step() after step(). Timed kernel by kernel
+// particle in the same order, so the same bits as step() after step(); with the colored sweep on
+// lanes, that pass runs in the sweep's parallel region (forces_and_seam). Timed kernel by kernel
 // (profiling), the halves stay apart.
 void Simulation::run(long steps) {
   if (!fused_passes()) {
@@ -282,12 +326,12 @@ void Simulation::run(long steps) {
   while (steps > 0) {
     long joined = steps;
     if (s_.health_every > 0) joined = std::min<long>(joined, s_.health_every - step_ % s_.health_every);
-    forces_after_drift(first_half_step());
+    double max_d2 = first_half_step();
     for (long k = 1; k < joined; ++k) {
-      const double max_d2 = second_half_and_next_first_half();
+      max_d2 = forces_and_seam(max_d2);
       ++step_;
-      forces_after_drift(max_d2);
     }
+    forces_after_drift(max_d2);
     second_half_step();
     ++step_;
     steps -= joined;

@@ -142,9 +142,15 @@ class Simulation {
   bool reset_in_first_half() const;
   bool walls_in_second_half() const;
   double first_half_step();
+  void rebuild_if_drifted(double max_disp_sq);
   void forces_after_drift(double max_disp_sq);
   void second_half_step();
   double second_half_and_next_first_half();
+  // forces_after_drift, then second_half_and_next_first_half: with the colored sweep on lanes, in
+  // one parallel region (sweep_then_seam).
+  double forces_and_seam(double max_disp_sq);
+  template <bool Rotation, bool WallFriction>
+  double sweep_then_seam(bool with_walls, int nwalls, ForceStart start);
 
   EngineSettings s_;
   Particles p_;
