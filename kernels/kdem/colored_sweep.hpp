@@ -19,6 +19,12 @@ namespace kdem {
 
 namespace colored_sweep_detail {
 
+// No pass after the colors (for_each_slab_by_color).
+struct NoPassAfter {
+  KOKKOS_INLINE_FUNCTION int count() const { return 0; }
+  KOKKOS_INLINE_FUNCTION double operator()(int, double running_max) const { return running_max; }
+};
+
 // The colors of `coloring` in one team of host threads (see above). Within a color each thread
 // first takes the slabs of its own share (a run of the color's slabs, in order, holding about
 // 1/threads of its particles) from the front, then those still left in the others' shares from the
@@ -26,12 +32,6 @@ namespace colored_sweep_detail {
 // core's cache, and the seam's pass (integrate_joined.hpp), which also cuts the particles in order,
 // finds them there. Handed out from one counter instead, the slabs moved between the cores from
 // step to step: 10 steps of a settled 3,000-particle bed took 1.4 times as long (docs/performance.md).
-// No pass after the colors (for_each_slab_by_color).
-struct NoPassAfter {
-  KOKKOS_INLINE_FUNCTION int count() const { return 0; }
-  KOKKOS_INLINE_FUNCTION double operator()(int, double running_max) const { return running_max; }
-};
-
 template <class SlabSweep, class PassAfter>
 struct TeamOfColors {
   using Policy = Kokkos::TeamPolicy<ExecSpace>;
@@ -41,7 +41,7 @@ struct TeamOfColors {
   using Range = unsigned long long;
   using Ranges = Kokkos::View<Range*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
   static constexpr int kStride = 8;
-  static constexpr int kMaxThreads = 64;  // the maxima below are on the caller's stack
+  static constexpr int kMaxThreads = 64;  // the caller keeps `maxima` on its stack
 
   IntView cell_start, slabs;
   const int* offsets;  // coloring.offsets: host memory, read by host threads only
@@ -152,10 +152,11 @@ double for_each_slab_by_color_then(const char* label, const CellList& cells, con
   if constexpr (std::is_same<ExecSpace, Kokkos::DefaultHostExecutionSpace>::value) {
     using Team = colored_sweep_detail::TeamOfColors<SlabSweep, PassAfter>;
     double maxima[Team::kMaxThreads * Team::kStride];
-    const Team team{cell_start, slabs, coloring.offsets.data(), coloring.colors(), per_slab, sweep, after, maxima};
+    const int colors = coloring.colors() > 0 ? coloring.colors() : 0;  // none before the first build
+    const Team team{cell_start, slabs, coloring.offsets.data(), colors, per_slab, sweep, after, maxima};
     const int threads = static_cast<int>(ExecSpace().concurrency());
     const typename Team::Policy probe(1, 1);
-    const size_t scratch = Team::scratch_bytes(coloring.colors(), threads);
+    const size_t scratch = Team::scratch_bytes(colors, threads);
     if (threads <= Team::kMaxThreads && threads <= probe.team_size_max(team, Kokkos::ParallelForTag()) &&
         scratch <= static_cast<size_t>(Team::Policy::scratch_size_max(0))) {
       Kokkos::parallel_for(label, typename Team::Policy(1, threads).set_scratch_size(0, Kokkos::PerTeam(scratch)),
