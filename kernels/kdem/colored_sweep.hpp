@@ -5,11 +5,11 @@
 // slab runs on which thread never changes a result: slabs of one color share no particle.
 //
 // On a host backend all colors run in one parallel region: one team of all the host threads, with a
-// team barrier between colors. A parallel region per color (a dynamic RangePolicy) cost about 4-7
-// us each on the 2-core development machine, against about 1 us for a barrier: at 3,000 particles
-// (the CPU hopper) a step's sweep takes about 100 us, so that was a tenth of it
-// (docs/performance.md). On a device backend, and where the host has more threads than one team may
-// hold, each color is a parallel region of its own.
+// team barrier between colors. On the 2-core development machine three empty dynamic regions
+// (a RangePolicy each) cost 11-12 us, one team region with three colors about 4 us; at 3,000
+// particles (the CPU hopper) a step's sweep takes 80-100 us (docs/performance.md). On a device
+// backend, and where the host has more threads than one team may hold, each color is a parallel
+// region of its own.
 #include <type_traits>
 
 #include "kdem/cell_list.hpp"
@@ -162,8 +162,10 @@ double for_each_slab_by_color_then(const char* label, const CellList& cells, con
       Kokkos::parallel_for(label, typename Team::Policy(1, threads).set_scratch_size(0, Kokkos::PerTeam(scratch)),
                            team);
       double result = 0.0;
-      if (after.count() > 0)
-        for (int t = 0; t < threads; ++t) result = maxima[t * Team::kStride] > result ? maxima[t * Team::kStride] : result;
+      for (int t = 0; t < threads && after.count() > 0; ++t) {
+        const double m = maxima[t * Team::kStride];
+        result = m > result ? m : result;
+      }
       return result;
     }
   }
