@@ -10,6 +10,8 @@
 // particles (the CPU hopper) a step's sweep takes 80-100 us (docs/performance.md). On a device
 // backend, and where the host has more threads than one team may hold, each color is a parallel
 // region of its own.
+#include <atomic>
+#include <thread>
 #include <type_traits>
 
 #include "kdem/cell_list.hpp"
@@ -18,6 +20,32 @@
 namespace kdem {
 
 namespace colored_sweep_detail {
+
+// The team's barrier between colors. Kokkos's team_barrier yields after a few spins and then
+// sleeps; with another process busy on one of the cores, a thread that gave its core away came back
+// a scheduler tick later, and 10 steps of the 3,000-particle bed took 14 times as long as with a
+// region per color. This one spins (as libgomp's barrier at the end of a region does) and yields
+// only after about 100 us. Host memory, host threads only.
+struct SpinBarrier {
+  alignas(64) std::atomic<int> arrived{0};
+  alignas(64) std::atomic<int> generation{0};
+  int threads = 1;
+
+  void wait() {
+    const int gen = generation.load(std::memory_order_acquire);
+    if (arrived.fetch_add(1, std::memory_order_acq_rel) == threads - 1) {
+      arrived.store(0, std::memory_order_relaxed);
+      generation.store(gen + 1, std::memory_order_release);
+      return;
+    }
+    for (long spins = 0; generation.load(std::memory_order_acquire) == gen; ++spins) {
+      if (spins > (1L << 16)) std::this_thread::yield();
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+      __builtin_ia32_pause();
+#endif
+    }
+  }
+};
 
 // No pass after the colors (for_each_slab_by_color).
 struct NoPassAfter {
@@ -49,6 +77,7 @@ struct TeamOfColors {
   SlabSweep sweep;
   PassAfter after;
   double* maxima;  // each thread's largest result of `after`, kStride apart (host memory)
+  SpinBarrier* barrier;
 
   // The shares of the colors and of the pass after them.
   static size_t scratch_bytes(int colors, int threads) {
@@ -112,9 +141,9 @@ struct TeamOfColors {
     for (int c = 0; c < colors; ++c) *range(c, t) = share(c, t, threads);  // each thread writes its own
     const int pass_items = after.count();
     *range(colors, t) = share_of_pass(pass_items, t, threads);
-    m.team_barrier();
+    barrier->wait();
     for (int c = 0; c < colors; ++c) {
-      if (c > 0) m.team_barrier();  // color c - 1 is swept and its writes are seen
+      if (c > 0) barrier->wait();  // color c - 1 is swept and its writes are seen
       for (int k = 0; k < threads; ++k) {
         Range* r = range(c, (t + k) % threads);
         for (int q = take(r, k == 0); q >= 0; q = take(r, k == 0)) {
@@ -124,7 +153,7 @@ struct TeamOfColors {
       }
     }
     if (pass_items == 0) return;
-    m.team_barrier();  // every slab is swept
+    barrier->wait();  // every slab is swept
     double running_max = 0.0;
     for (int k = 0; k < threads; ++k) {
       Range* r = range(colors, (t + k) % threads);
@@ -153,8 +182,10 @@ double for_each_slab_by_color_then(const char* label, const CellList& cells, con
     using Team = colored_sweep_detail::TeamOfColors<SlabSweep, PassAfter>;
     double maxima[Team::kMaxThreads * Team::kStride];
     const int colors = coloring.colors() > 0 ? coloring.colors() : 0;  // none before the first build
-    const Team team{cell_start, slabs, coloring.offsets.data(), colors, per_slab, sweep, after, maxima};
     const int threads = static_cast<int>(ExecSpace().concurrency());
+    colored_sweep_detail::SpinBarrier barrier;
+    barrier.threads = threads;
+    const Team team{cell_start, slabs, coloring.offsets.data(), colors, per_slab, sweep, after, maxima, &barrier};
     const typename Team::Policy probe(1, 1);
     const size_t scratch = Team::scratch_bytes(colors, threads);
     if (threads <= Team::kMaxThreads && threads <= probe.team_size_max(team, Kokkos::ParallelForTag()) &&
