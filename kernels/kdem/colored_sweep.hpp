@@ -25,7 +25,7 @@ namespace colored_sweep_detail {
 // sleeps; with another process busy on one of the cores, a thread that gave its core away came back
 // a scheduler tick later, and 10 steps of the 3,000-particle bed took 14 times as long as with a
 // region per color. This one spins (as libgomp's barrier at the end of a region does) and yields
-// only after about 100 us. Host memory, host threads only.
+// only after 2^16 spins (not timed). Host memory, host threads only.
 struct SpinBarrier {
   alignas(64) std::atomic<int> arrived{0};
   alignas(64) std::atomic<int> generation{0};
