@@ -22,7 +22,7 @@ namespace kdem {
 namespace colored_sweep_detail {
 
 // The team's barrier between colors. Kokkos's team_barrier yields after a few spins and then
-// sleeps; with another process busy on one of the cores, a thread that gave its core away came back
+// sleeps; with another process busy on one of the cores, a thread that gave its core away likely came back
 // a scheduler tick later, and 10 steps of the 3,000-particle bed took 14 times as long as with a
 // region per color. This one spins (as libgomp's barrier at the end of a region does) and yields
 // only after 2^16 spins (not timed). Host memory, host threads only.
