@@ -267,9 +267,9 @@ double Simulation::second_half_and_next_first_half() {
                                                   x_ref, reset, s_.gravity);
 }
 
-// The colored sweep on lanes runs the seam in its own parallel region, after its last color
-// (colored_sweep.hpp): one region per step instead of two, which cost about 6 us each on the 2-core
-// development machine, where the CPU hopper's step takes about 150 us. The same operations on
+// The colored sweep on lanes runs the seam in the sweep's parallel region, after its last color
+// (colored_sweep.hpp): one region per step instead of two; an extra region cost 6-7 us on the
+// 2-core development machine, where the CPU hopper's step takes 100-150 us. The same operations on
 // each particle in the same order as forces_after_drift then second_half_and_next_first_half, so
 // the same bits.
 double Simulation::forces_and_seam(double max_disp_sq) {
