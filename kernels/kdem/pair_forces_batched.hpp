@@ -115,6 +115,9 @@ inline void put_separation(ContactBatch& b, int k, int e, int j, const Vec3& del
   b.radsum[k] = radsum;
 }
 
+// How many slots ahead the two-pass sweep's first pass asks for a partner's position and radius.
+constexpr int kPartnerLookahead = 16;
+
 // The second pass of the two-pass gather: the touching pairs' relative velocity, spin sum and masses,
 // in a loop whose trip count is the batch's (their shear came with the first pass).
 template <bool Friction>
@@ -237,9 +240,11 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
           ++b.rows;
         };
 
-        // No software prefetch of later pairs' partners: it once bought 15-35 %, but with the history
-        // and pairs packed and the batch evaluated on 8 lanes the sweep ran 2-7 % faster without it, on
-        // the untiled and tiled 60k beds and on the 3k bed alike (docs/performance.md).
+        // The one-pass gather asks for no later pairs' partners: that once bought 15-35 %, but with the
+        // history and pairs packed and the batch evaluated on 8 lanes the sweep ran 2-7 % faster without
+        // it, on the untiled and tiled 60k beds and on the 3k bed alike (eighth session,
+        // docs/performance.md). The two-pass gather's first pass, since it became one loop over a
+        // slab's slots, is faster with it (below).
         if constexpr (TwoPass) {
           // The slab's particles in runs of consecutive indices, and each run's owned slots in one
           // loop (each slot's owner from the list): after a spatial sort a slab is one run, and
@@ -270,8 +275,20 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
               }
               const int i = a.owner[e];
               const int j = a.pairs[2 * e];
+              // The position and radius of the partner kPartnerLookahead slots on, which this pass
+              // reads then. This pass waits on the partners' lines more than on its instructions: the
+              // same pass written on AVX-512 lanes (gathers, compressed stores) ran 8-10 % slower than
+              // this loop, and only level with it once it prefetched the partners too. A row's
+              // partners lie up to a slab (about 950 particles) before or after it. In in-process A/Bs
+              // on the untiled 60k bed the two-pass sweep's median ran 0.5-4 % faster in 8 of 8
+              // rounds, and 10 steps in one run 2-4 % in 3 of 3 (docs/performance.md).
+              if (e + kPartnerLookahead < e_end) {
+                const int ahead = a.pairs[2 * (e + kPartnerLookahead)];
+                __builtin_prefetch(a.x + 3 * ahead);
+                __builtin_prefetch(a.radius + ahead);
+              }
               // The partner's lines that the second pass and the apply read and write, asked for a
-              // batch ahead of them (no software prefetch of later pairs' positions: above). In an
+              // batch ahead of them. In an
               // in-process A/B on the untiled 60k bed the sweep's median ran 4-6 % faster and a
               // 10-step run's 4-5 % in 4 of 4 rounds, the best times level (docs/performance.md).
               __builtin_prefetch(a.v + 3 * j);
