@@ -5,6 +5,7 @@
 // take slabs from each other's; the pass after the colors (the seam of two steps in Simulation::run)
 // must start only once every slab is done, and its result is the largest over all threads.
 #include <algorithm>
+#include <thread>
 #include <catch2/catch.hpp>
 #include <vector>
 
@@ -125,4 +126,20 @@ TEST_CASE("the pass after the colors runs every block once, after every slab, an
           REQUIRE(began(b) > last_slab);
         }
       }
+}
+
+TEST_CASE("the colors' barrier spins long, and yields soon only with more threads than CPUs", "[neighbor]") {
+  const unsigned cpus = std::thread::hardware_concurrency();
+  if (cpus == 0) {
+    WARN("the machine does not say how many CPUs it has: the barrier keeps the long spin, untested here");
+    return;
+  }
+  colored_sweep_detail::SpinBarrier barrier;
+  barrier.set_threads(static_cast<int>(cpus));
+  CHECK(barrier.threads == static_cast<int>(cpus));
+  CHECK(barrier.spins_before_yield == (1L << 16));
+  barrier.set_threads(static_cast<int>(cpus) + 1);
+  CHECK(barrier.spins_before_yield == (1L << 8));
+  barrier.set_threads(1);
+  CHECK(barrier.spins_before_yield == (1L << 16));
 }

@@ -25,11 +25,23 @@ namespace colored_sweep_detail {
 // sleeps; with another process busy on one of the cores, a thread that gave its core away likely came back
 // a scheduler tick later, and 10 steps of the 3,000-particle bed took 14 times as long as with a
 // region per color. This one spins (as libgomp's barrier at the end of a region does) and yields
-// only after 2^16 spins (not timed). Host memory, host threads only.
+// only after 2^16 spins (not timed). With more threads than the machine has CPUs, though, a
+// spinning thread holds the CPU that the thread it waits for needs: there (as libgomp does too) it
+// yields after 2^8 spins. 10 steps of the 3,000-particle bed with 3 or 4 threads on the 2-core
+// development machine took 6.2-6.4 ms per step with the long spin, and 0.1 ms with 2 threads
+// (docs/performance.md). Host memory, host threads only.
 struct SpinBarrier {
   alignas(64) std::atomic<int> arrived{0};
   alignas(64) std::atomic<int> generation{0};
   int threads = 1;
+  long spins_before_yield = 1L << 16;
+
+  // The spin for `threads` threads on this machine.
+  void set_threads(int n) {
+    threads = n;
+    const unsigned cpus = std::thread::hardware_concurrency();  // 0: unknown
+    spins_before_yield = cpus > 0 && static_cast<unsigned>(n) > cpus ? 1L << 8 : 1L << 16;
+  }
 
   void wait() {
     const int gen = generation.load(std::memory_order_acquire);
@@ -39,7 +51,7 @@ struct SpinBarrier {
       return;
     }
     for (long spins = 0; generation.load(std::memory_order_acquire) == gen; ++spins) {
-      if (spins > (1L << 16)) std::this_thread::yield();
+      if (spins > spins_before_yield) std::this_thread::yield();
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
       __builtin_ia32_pause();
 #endif
@@ -184,7 +196,7 @@ double for_each_slab_by_color_then(const char* label, const CellList& cells, con
     const int colors = coloring.colors() > 0 ? coloring.colors() : 0;  // none before the first build
     const int threads = static_cast<int>(ExecSpace().concurrency());
     colored_sweep_detail::SpinBarrier barrier;
-    barrier.threads = threads;
+    barrier.set_threads(threads);
     const Team team{cell_start, slabs, coloring.offsets.data(), colors, per_slab, sweep, after, maxima, &barrier};
     const typename Team::Policy probe(1, 1);
     const size_t scratch = Team::scratch_bytes(colors, threads);
