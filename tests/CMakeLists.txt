@@ -53,10 +53,14 @@ endforeach()
 add_test(NAME run_thread_determinism
   COMMAND ${CMAKE_COMMAND} -DKDEM=$<TARGET_FILE:kdem> -DCONFIG=${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.toml
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/determinism -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/thread_determinism.cmake)
+# The same on an axis of 20 periodic slabs, where the slab coloring has a remainder.
+add_test(NAME run_thread_determinism_periodic
+  COMMAND ${CMAKE_COMMAND} -DKDEM=$<TARGET_FILE:kdem> -DCONFIG=${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism_periodic.toml
+          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/determinism_periodic -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/thread_determinism.cmake)
 add_test(NAME cli_exit_status
   COMMAND ${CMAKE_COMMAND} -DKDEM=$<TARGET_FILE:kdem> -DCONFIG=${CMAKE_CURRENT_SOURCE_DIR}/cli/determinism.toml
           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/exit_status.cmake)
-set_tests_properties(run_thread_determinism cli_exit_status PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+set_tests_properties(run_thread_determinism run_thread_determinism_periodic cli_exit_status PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
 
 # kernels/ depends on Kokkos alone: no host-library headers may be included there.
 add_test(NAME kernels_depend_on_kokkos_only

@@ -20,8 +20,16 @@ struct SlabColoring {
 // leaves one or two slabs over, and a color each for them is a parallel region that one thread runs
 // while the others wait (2 of the 3,000-particle bed's 5 regions per sweep). Blocks "0 1 2 3" and
 // "0 1 2" around the ring (4a + 3b = nslabs) need no leftover; of the choices of a, and of the
-// leftovers, the one taken has the fewest rounds of slabs over `threads` threads (slabs taken as
-// equal), counting half a round per color for its region's start and end.
+// leftovers, the one taken has the fewest rounds of slabs over kColoringThreads threads (slabs taken
+// as equal), counting half a round per color for its region's start and end.
+//
+// The coloring fixes the order in which a particle's contact forces from the slabs beside its own
+// are added, and so the bits of every result. It is therefore chosen for a fixed thread count, not
+// for the threads of the run: chosen for the run's threads, a ring of 20 slabs got other colors on
+// one thread than on two, and a pour's particle snapshots differed between 1 and 2 threads in the
+// last digits (tests/cli/determinism_periodic.toml). With any other thread count the schedule is
+// as correct, only less even. Two: the CPUs of this project's development and CI machines.
+constexpr int kColoringThreads = 2;
 namespace slab_coloring_detail {
 
 inline double schedule_cost(const std::vector<int>& color_sizes, int threads) {
@@ -32,14 +40,14 @@ inline double schedule_cost(const std::vector<int>& color_sizes, int threads) {
 
 }  // namespace slab_coloring_detail
 
-inline std::vector<int> slab_colors(int nslabs, bool periodic, int threads) {
+inline std::vector<int> slab_colors(int nslabs, bool periodic) {
+  const int threads = kColoringThreads;
   std::vector<int> color(nslabs);
   const int r = nslabs % 3;
   if (!periodic || r == 0 || nslabs < 3) {
     for (int s = 0; s < nslabs; ++s) color[s] = s % 3;  // a ring of 1 or 2: a color each, too
     return color;
   }
-  threads = threads < 1 ? 1 : threads;
   // The leftovers: s % 3 for the first nslabs - r slabs, then a color for each of the last r.
   const int regular = (nslabs - r) / 3;
   int best_fours = -1;
@@ -65,10 +73,8 @@ inline std::vector<int> slab_colors(int nslabs, bool periodic, int threads) {
   return color;
 }
 
-// threads: of the host backend that runs the sweep (0: its concurrency).
-inline SlabColoring color_slabs(int nslabs, bool periodic, int threads = 0) {
-  if (threads <= 0) threads = static_cast<int>(Kokkos::DefaultHostExecutionSpace().concurrency());
-  const std::vector<int> color = slab_colors(nslabs, periodic, threads);
+inline SlabColoring color_slabs(int nslabs, bool periodic) {
+  const std::vector<int> color = slab_colors(nslabs, periodic);
   std::vector<std::vector<int>> groups;
   for (int s = 0; s < nslabs; ++s) {
     if (color[s] >= static_cast<int>(groups.size())) groups.resize(color[s] + 1);
