@@ -28,8 +28,8 @@ namespace colored_sweep_detail {
 // only after 2^16 spins (not timed). With more threads than the machine has CPUs, though, a
 // spinning thread holds the CPU that the thread it waits for needs: there (as libgomp does too) it
 // yields after 2^8 spins. 10 steps of the 3,000-particle bed with 3 or 4 threads on the 2-core
-// development machine took 6.2-6.4 ms per step with the long spin, and 0.1 ms with 2 threads
-// (docs/performance.md). Host memory, host threads only.
+// development machine took 6.2-6.4 ms per step with the long spin, 0.24-0.28 ms with the short one,
+// and 0.12 ms with 2 threads (docs/performance.md). Host memory, host threads only.
 struct SpinBarrier {
   alignas(64) std::atomic<int> arrived{0};
   alignas(64) std::atomic<int> generation{0};

@@ -288,9 +288,9 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
                 __builtin_prefetch(a.radius + ahead);
               }
               // The partner's lines that the second pass and the apply read and write, asked for a
-              // batch ahead of them. In an
-              // in-process A/B on the untiled 60k bed the sweep's median ran 4-6 % faster and a
-              // 10-step run's 4-5 % in 4 of 4 rounds, the best times level (docs/performance.md).
+              // batch ahead of them. In an in-process A/B on the untiled 60k bed the sweep's median
+              // ran 4-6 % faster and a 10-step run's 4-5 % in 4 of 4 rounds, the best times level
+              // (docs/performance.md).
               __builtin_prefetch(a.v + 3 * j);
               __builtin_prefetch(a.mass + j);
               __builtin_prefetch(a.f + 3 * j, 1);
