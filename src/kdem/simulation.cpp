@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include "kdem/health.hpp"
 #include "kdem/integrate.hpp"
@@ -251,20 +252,21 @@ void Simulation::second_half_step() {
   }
 }
 
+template <class SeamOfKind>
+double Simulation::with_seam_kind(bool with_walls, const SeamOfKind& seam) const {
+  if (with_walls && wall_friction_) return seam(std::true_type{}, std::true_type{});
+  if (friction_ || wall_friction_) return seam(std::true_type{}, std::false_type{});
+  return seam(std::false_type{}, std::false_type{});
+}
+
 double Simulation::second_half_and_next_first_half() {
-  const bool rotation = friction_ || wall_friction_;
   const bool with_walls = walls_in_second_half();
   const int nw = with_walls ? refresh_wall_candidates() : 0;
-  const bool reset = reset_in_first_half();
-  const Vec3View& x_ref = list_.x_at_build;
-  if (with_walls && wall_friction_)
-    return finish_step_and_start_next<true, true>(p_, true, walls_, nw, wall_candidates_, wall_history_, s_.dt, x_ref,
-                                                  reset, s_.gravity);
-  if (rotation)
-    return finish_step_and_start_next<true, false>(p_, with_walls, walls_, nw, wall_candidates_, wall_history_, s_.dt,
-                                                   x_ref, reset, s_.gravity);
-  return finish_step_and_start_next<false, false>(p_, with_walls, walls_, nw, wall_candidates_, wall_history_, s_.dt,
-                                                  x_ref, reset, s_.gravity);
+  return with_seam_kind(with_walls, [&](auto rotation, auto wall_friction) {
+    return finish_step_and_start_next<decltype(rotation)::value, decltype(wall_friction)::value>(
+        p_, with_walls, walls_, nw, wall_candidates_, wall_history_, s_.dt, list_.x_at_build, reset_in_first_half(),
+        s_.gravity);
+  });
 }
 
 // The colored sweep on lanes runs the seam in the sweep's parallel region, after its last color
@@ -279,9 +281,9 @@ double Simulation::forces_and_seam(double max_disp_sq) {
     const bool with_walls = walls_in_second_half();
     const int nw = with_walls ? refresh_wall_candidates() : 0;
     const ForceStart start = reset_in_first_half() ? ForceStart::already_reset : ForceStart::reset;
-    if (with_walls && wall_friction_) return sweep_then_seam<true, true>(true, nw, start);
-    if (friction_ || wall_friction_) return sweep_then_seam<true, false>(with_walls, nw, start);
-    return sweep_then_seam<false, false>(with_walls, nw, start);
+    return with_seam_kind(with_walls, [&](auto rotation, auto wall_friction) {
+      return sweep_then_seam<decltype(rotation)::value, decltype(wall_friction)::value>(with_walls, nw, start);
+    });
   }
 #endif
   forces_after_drift(max_disp_sq);

@@ -146,6 +146,10 @@ class Simulation {
   void forces_after_drift(double max_disp_sq);
   void second_half_step();
   double second_half_and_next_first_half();
+  // seam(rotation, wall_friction) with the two as std::bool_constant: the seam's kind for this
+  // scene (wall friction only where walls act in the second half).
+  template <class SeamOfKind>
+  double with_seam_kind(bool with_walls, const SeamOfKind& seam) const;
   // forces_after_drift, then second_half_and_next_first_half: with the colored sweep on lanes, in
   // one parallel region (sweep_then_seam).
   double forces_and_seam(double max_disp_sq);
