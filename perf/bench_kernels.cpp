@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   SettledBedOptions bed_options;
   int reps = 50, threads = 0, block = 4;
   double skin = 0.0;  // 0: the bed's own
+  double contact_margin = -1.0;  // < 0: the engine's default
   std::vector<std::string> only;
   long stream_elements = 1L << 25;  // 3 x 256 MiB
   app.add_option("--particles", bed_options.target, "Approximate particles in the bed (tiles of the settled cell)");
@@ -83,6 +84,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(2, 1000));
   app.add_option("--only", only, "Run only these kernels (names as printed)");
   app.add_option("--threads", threads, "Threads (default: all)");
+  app.add_option("--contact-margin", contact_margin,
+                 "The engine's contact margin [cm] (EngineSettings::contact_margin; < 0: skin / 8, 0: no contact list)");
   app.add_option("--skin", skin,
                  "Verlet skin [cm] for the lists of the timed kernels (default: the bed's, 0.01); more skin lists "
                  "more pairs that do not touch")
@@ -93,6 +96,7 @@ int main(int argc, char** argv) {
   {
     SettledBed bed = make_settled_bed(bed_options);
     if (skin > 0.0) bed.settings.skin = skin;
+    bed.settings.contact_margin = contact_margin;
     const int n = bed.particles.n;
     Simulation sim(bed.settings, to_device(bed.particles), bed.walls);
     sim.setup();
@@ -190,6 +194,16 @@ int main(int argc, char** argv) {
                                                                    s.gravity, s.dt, true, ForceStart::reset, &two_pass);
                        }, {}});
 #endif
+#if KDEM_CPU_LANES
+    // The two-pass sweep over the contact list the engine uses (its margin; at rest).
+    ContactList contacts;
+    refresh_contact_list(contacts, p, s.box, list, sim.contact_margin() > 0.0 ? sim.contact_margin() : s.skin);
+    kernels.push_back({"pair_contacts", "pair forces, friction, two passes, over the engine's contact list", [&] {
+                         compute_pair_forces_colored_batched<true>(p, s.box, list, cells, coloring, s.contact,
+                                                                   s.gravity, s.dt, true, ForceStart::reset, &two_pass,
+                                                                   &contacts);
+                       }, {}});
+#endif
     kernels.push_back({"pair_scalar", "pair forces, friction, colored sweep pair by pair", [&] {
                          compute_pair_forces_colored_scalar<true>(p, s.box, list, cells, coloring, s.contact,
                                                                   s.gravity, s.dt, true);
@@ -261,6 +275,10 @@ int main(int argc, char** argv) {
         }
       std::printf("owned pairs per particle: %.3f listed, %.3f touching\n", double(offset(n)) / n,
                   double(touching) / n);
+      const ContactList& c = sim.contact_list();
+      if (sim.contact_margin() > 0.0)
+        std::printf("the engine's contact list (margin %.3g cm): %.3f pairs per particle, %d refreshes\n",
+                    sim.contact_margin(), double(c.pairs) / n, c.refreshes);
     }
     std::printf("bed: %d particles, neighbour capacity %d, threads: %d (%s), %d calls each\n", n, list.capacity,
                 ExecSpace().concurrency(), ExecSpace::name(), reps);

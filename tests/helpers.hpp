@@ -61,7 +61,7 @@ inline PlaneWall plane_wall(Vec3 point, Vec3 normal, HookeParams c) {
 // history are well developed. particle_mu and wall_mu_scale (on the floor's 0.3 and the tilted
 // wall's 0.5) select other friction combinations.
 inline Simulation frictional_pile(int reorder_every, PairKernel kernel, double particle_mu = 0.5,
-                                  double wall_mu_scale = 1.0) {
+                                  double wall_mu_scale = 1.0, double contact_margin = -1.0) {
   SceneConfig c;
   c.dt = 1e-6;
   c.lo = {0, 0, 0};
@@ -100,6 +100,7 @@ inline Simulation frictional_pile(int reorder_every, PairKernel kernel, double p
   const auto walls = make_walls(c);
   EngineSettings settings = engine_settings(c);
   settings.pair_kernel = kernel;
+  settings.contact_margin = contact_margin;
   Simulation sim(settings, to_device(insert_particles(c, walls)), walls);
   return sim;
 }

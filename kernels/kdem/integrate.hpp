@@ -72,25 +72,45 @@ struct KickChunk {
   }
 };
 
-// The drift after a first half kick, the squared displacement since x_ref (the positions at the
-// last neighbour build), and the reset f = m g, torque = 0 that starts the next force evaluation.
-// Shared by initial_integrate and the joined pass (integrate_joined.hpp), so both give the same bits.
+// What the drift measures its displacement from: the positions at the last neighbour build
+// (verlet) and, where contact_scale > 0, those at the contact list's refresh (contact_list.hpp). The
+// measure is the largest of |x - verlet|^2 and contact_scale |x - contacts|^2: the engine scales the
+// second so that either crossing its limit crosses the Verlet limit, and tells which from there. With
+// contact_scale 0 it is |x - verlet|^2 alone.
+struct DisplacementRefs {
+  Vec3View verlet, contacts;
+  double contact_scale = 0.0;
+  DisplacementRefs(const Vec3View& verlet_ref) : verlet(verlet_ref) {}  // NOLINT: the common case
+  DisplacementRefs(const Vec3View& verlet_ref, const Vec3View& contact_ref, double scale)
+      : verlet(verlet_ref), contacts(contact_ref), contact_scale(scale) {}
+};
+
+// The drift after a first half kick, the displacement measure (DisplacementRefs), and the reset
+// f = m g, torque = 0 that starts the next force evaluation. Shared by initial_integrate and the
+// joined pass (integrate_joined.hpp), so both give the same bits.
 template <bool Rotation>
 struct DriftAndReset {
-  Vec3View x, x_ref, f, torque;
+  Vec3View x, x_ref, contact_ref, f, torque;
   ScalarView mass;
-  double dt;
+  double dt, contact_scale;
   Vec3 g;
 
-  DriftAndReset(const Particles& p, double step, const Vec3View& ref, const Vec3& gravity)
-      : x(p.x), x_ref(ref), f(p.f), torque(p.torque), mass(p.mass), dt(step), g(gravity) {}
+  DriftAndReset(const Particles& p, double step, const DisplacementRefs& refs, const Vec3& gravity)
+      : x(p.x), x_ref(refs.verlet), contact_ref(refs.contacts), f(p.f), torque(p.torque), mass(p.mass), dt(step),
+        contact_scale(refs.contact_scale), g(gravity) {}
 
   // Moves particle i by dt v_i (its kicked velocity, in a local: see HalfKick::kick).
   KOKKOS_INLINE_FUNCTION double drift(int i, const Vec3& v_i) const {
     const Vec3 xi = load3(x, i) + dt * v_i;
     store3(x, i, xi);
     const Vec3 d = xi - load3(x_ref, i);
-    return d.x * d.x + d.y * d.y + d.z * d.z;
+    double measure = d.x * d.x + d.y * d.y + d.z * d.z;
+    if (contact_scale > 0.0) {
+      const Vec3 dc = xi - load3(contact_ref, i);
+      const double scaled = contact_scale * (dc.x * dc.x + dc.y * dc.y + dc.z * dc.z);
+      measure = scaled > measure ? scaled : measure;
+    }
+    return measure;
   }
   KOKKOS_INLINE_FUNCTION void reset(int i) const {
     store3(f, i, mass(i) * g);
@@ -98,13 +118,29 @@ struct DriftAndReset {
   }
 };
 
+// The largest squared displacement since x_ref, with the drift's arithmetic (the same value).
+inline double max_displacement_sq(const Particles& p, const Vec3View& x_ref) {
+  auto x = p.x;
+  double result = 0.0;
+  Kokkos::parallel_reduce(
+      "kdem::max_displacement", Kokkos::RangePolicy<ExecSpace>(0, p.n),
+      KOKKOS_LAMBDA(int i, double& local_max) {
+        const Vec3 d = load3(x, i) - load3(x_ref, i);
+        const double d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+        if (d2 > local_max) local_max = d2;
+      },
+      Kokkos::Max<double>(result));
+  return result;
+}
+
 // First half kick and drift. Returns the largest squared displacement since x_ref (the positions
 // at the last neighbour build), fused in so the rebuild check costs no extra pass over memory.
 // With ResetForces, each particle's force then restarts at m g (and, with Rotation, its torque at
 // zero), which is where the colored pair sweep starts adding contacts: this saves that sweep its
 // own reset pass. The values are those of reset_forces_to_gravity, bit for bit.
 template <bool Rotation, bool ResetForces = false>
-double initial_integrate(const Particles& p, double dt, const Vec3View& x_ref, const Vec3& gravity = {0.0, 0.0, 0.0}) {
+double initial_integrate(const Particles& p, double dt, const DisplacementRefs& x_ref,
+                         const Vec3& gravity = {0.0, 0.0, 0.0}) {
   const HalfKick<Rotation> kick(p, dt);  // kick, then drift: the bits of doing them axis by axis
   const DriftAndReset<Rotation> drift(p, dt, x_ref, gravity);
   const int n = p.n;

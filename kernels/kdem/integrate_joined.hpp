@@ -30,7 +30,7 @@ struct SeamBlocks {
   ChunkBlocks blocks;
 
   SeamBlocks(const Particles& p, bool with_walls_, const WallView& walls, int nwalls, const WallCandidates& candidates,
-             const HistoryView& wall_history, double dt, const Vec3View& x_ref, bool reset_forces_,
+             const HistoryView& wall_history, double dt, const DisplacementRefs& x_ref, bool reset_forces_,
              const Vec3& gravity)
       : wall_sum(p, walls, nwalls, wall_history, dt, true),
         kick(p, dt),
@@ -69,7 +69,7 @@ struct SeamBlocks {
 template <bool Rotation, bool WallFriction>
 double finish_step_and_start_next(const Particles& p, bool with_walls, const WallView& walls, int nwalls,
                                   const WallCandidates& candidates, const HistoryView& wall_history, double dt,
-                                  const Vec3View& x_ref, bool reset_forces, const Vec3& gravity) {
+                                  const DisplacementRefs& x_ref, bool reset_forces, const Vec3& gravity) {
   const SeamBlocks<Rotation, WallFriction> seam(p, with_walls, walls, nwalls, candidates, wall_history, dt, x_ref,
                                                 reset_forces, gravity);
   double max_disp_sq = 0.0;

@@ -17,6 +17,7 @@
 #include "kdem/batch_gather.hpp"
 #include "kdem/cell_list.hpp"
 #include "kdem/colored_sweep.hpp"
+#include "kdem/contact_list.hpp"
 #include "kdem/contact_hooke_history_lanes.hpp"
 #include "kdem/force_reset.hpp"
 #include "kdem/neighbor_list.hpp"
@@ -66,6 +67,7 @@ struct SweepArrays {
   const int* __restrict pairs;  // partner index, periodic image
   const int* __restrict owner;  // of each owned pair
   double* __restrict history;
+  const int* __restrict entry;  // of each pair's history; null: the pair's own index
   const int* __restrict sorted;
 };
 
@@ -86,7 +88,23 @@ inline SweepArrays sweep_arrays(const Particles& p, const NeighborList& list, co
   a.pairs = list.owned_pairs.data();
   a.owner = list.owned_owner.data();
   a.history = list.history.data();  // null without friction: then never read
+  a.entry = nullptr;
   a.sorted = cells.sorted.data();
+  return a;
+}
+
+// The same, for the pairs of a contact list (contact_list.hpp): its pairs, with their histories in
+// the Verlet list's storage.
+inline SweepArrays sweep_arrays(const Particles& p, const NeighborList& list, const ContactList& contacts,
+                                const CellList& cells) {
+  SweepArrays a = sweep_arrays(p, list, cells);
+  if (contacts.owned_offset.extent(0) != static_cast<size_t>(p.n) + 1 || contacts.owned_pairs.extent(1) != 2 ||
+      !contacts.owned_pairs.span_is_contiguous())
+    throw std::logic_error("pair sweep: the contact list is not built for these particles");
+  a.owned_offset = contacts.owned_offset.data();
+  a.pairs = contacts.owned_pairs.data();
+  a.owner = contacts.owned_owner.data();
+  a.entry = contacts.entry.data();
   return a;
 }
 
@@ -183,10 +201,10 @@ namespace batched_detail {
 // Adds the touching pairs it evaluates to *touched (if not null); then runs `after` in the sweep's
 // parallel region and returns its result (for_each_slab_by_color_then).
 template <bool Friction, bool TwoPass, class PassAfter>
-double sweep(const Particles& p, const Box& box, const NeighborList& list, const CellList& cells,
-             const SlabColoring& coloring, const HookeParams& hp, double dt, bool update_history, long* touched,
-             const PassAfter& after) {
-  const SweepArrays a = sweep_arrays(p, list, cells);
+double sweep(const Particles& p, const Box& box, const NeighborList& list, const ContactList* contacts,
+             const CellList& cells, const SlabColoring& coloring, const HookeParams& hp, double dt,
+             bool update_history, long* touched, const PassAfter& after) {
+  const SweepArrays a = contacts != nullptr ? sweep_arrays(p, list, *contacts, cells) : sweep_arrays(p, list, cells);
   const Box bx = box;
   const HookeParams contact = hp;
 
@@ -302,8 +320,9 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
               const double rsq = dot(del, del);
               const double radsum = a.radius[i] + a.radius[j];
               // Written whether or not the pair touches; kept (the batch advanced) only if it does.
+              const int h = a.entry != nullptr ? a.entry[e] : e;  // the pair's history
               const int k = b.pairs;
-              put_separation(b, k, e, j, del, rsq, radsum);
+              put_separation(b, k, h, j, del, rsq, radsum);
               b.owner[k] = i;
               const bool touching = !(rsq >= radsum * radsum);  // as the one-pass test: NaN counts as touching
               if (Friction) {
@@ -315,11 +334,11 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
                 // history to the law. Without a list of the open pairs, a test of each one's history
                 // after the apply, and the shear's gather in the second pass, the two-pass sweep ran
                 // 6-8 % faster (in-process A/B, docs/performance.md).
-                const Vec3 shear = get3(a.history, e);
+                const Vec3 shear = get3(a.history, h);
                 b.sx[k] = shear.x;
                 b.sy[k] = shear.y;
                 b.sz[k] = shear.z;
-                set3(a.history, e, {0.0, 0.0, 0.0});
+                set3(a.history, h, {0.0, 0.0, 0.0});
               }
               b.pairs = k + static_cast<int>(touching);
               // The row's record, written at each of its slots and kept after the last (no branch).
@@ -347,8 +366,9 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
               const double rsq = dot(del, del);
               const double rj = a.radius[j];
               const double radsum = ri + rj;
+              const int h = a.entry != nullptr ? a.entry[e] : e;  // the pair's history
               if (rsq >= radsum * radsum) {
-                if (Friction && PairSlotEvaluator::nonzero(get3(a.history, e))) set3(a.history, e, {0.0, 0.0, 0.0});
+                if (Friction && PairSlotEvaluator::nonzero(get3(a.history, h))) set3(a.history, h, {0.0, 0.0, 0.0});
                 continue;
               }
               if (b.pairs == ContactBatch::kPairs) {  // full in mid-row: the row goes on in the next batch
@@ -356,7 +376,7 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
                 flush();
               }
               const int k = b.pairs++;
-              put_separation(b, k, e, j, del, rsq, radsum);
+              put_separation(b, k, h, j, del, rsq, radsum);
               b.mi[k] = mi;
               b.mj[k] = a.mass[j];
               const Vec3 vr = vi - get3(a.v, j);
@@ -368,7 +388,7 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
                 b.wx[k] = ws.x;
                 b.wy[k] = ws.y;
                 b.wz[k] = ws.z;
-                const Vec3 shear = get3(a.history, e);
+                const Vec3 shear = get3(a.history, h);
                 b.sx[k] = shear.x;
                 b.sy[k] = shear.y;
                 b.sz[k] = shear.z;
@@ -396,28 +416,31 @@ double compute_pair_forces_colored_batched_then(const Particles& p, const Box& b
                                                 const CellList& cells, const SlabColoring& coloring,
                                                 const HookeParams& hp, const Vec3& gravity, double dt,
                                                 bool update_history, ForceStart start, GatherChoice* gather,
-                                                const PassAfter& after) {
+                                                const ContactList* contacts, const PassAfter& after) {
   if (start == ForceStart::reset) reset_forces_to_gravity<Friction>(p, gravity);
   long* touched = gather != nullptr ? gather->touched.data() : nullptr;
   const double result =
       gather != nullptr && gather->pick() == BatchGather::two_pass
-          ? batched_detail::sweep<Friction, true>(p, box, list, cells, coloring, hp, dt, update_history, touched, after)
-          : batched_detail::sweep<Friction, false>(p, box, list, cells, coloring, hp, dt, update_history, touched,
-                                                   after);
+          ? batched_detail::sweep<Friction, true>(p, box, list, contacts, cells, coloring, hp, dt, update_history,
+                                                  touched, after)
+          : batched_detail::sweep<Friction, false>(p, box, list, contacts, cells, coloring, hp, dt, update_history,
+                                                   touched, after);
   if (gather != nullptr) {
     Kokkos::fence();  // the count is complete (the host backends' parallel_for returns when done, but say so)
-    gather->record(p.n, static_cast<long>(list.owned_pairs.extent(0)));
+    gather->record(p.n, contacts != nullptr ? contacts->pairs : static_cast<long>(list.owned_pairs.extent(0)));
   }
   return result;
 }
 
+// Without a contact list (contacts null) the sweep runs over all of the Verlet list's owned pairs.
 template <bool Friction>
 void compute_pair_forces_colored_batched(const Particles& p, const Box& box, const NeighborList& list,
                                          const CellList& cells, const SlabColoring& coloring, const HookeParams& hp,
                                          const Vec3& gravity, double dt, bool update_history,
-                                         ForceStart start = ForceStart::reset, GatherChoice* gather = nullptr) {
+                                         ForceStart start = ForceStart::reset, GatherChoice* gather = nullptr,
+                                         const ContactList* contacts = nullptr) {
   compute_pair_forces_colored_batched_then<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history,
-                                                     start, gather, colored_sweep_detail::NoPassAfter{});
+                                                     start, gather, contacts, colored_sweep_detail::NoPassAfter{});
 }
 
 }  // namespace kdem

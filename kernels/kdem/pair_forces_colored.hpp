@@ -13,6 +13,7 @@
 #include "kdem/colored_sweep.hpp"
 #include "kdem/force_reset.hpp"
 #include "kdem/contact_hooke_history.hpp"
+#include "kdem/contact_list.hpp"
 #include "kdem/neighbor_list.hpp"
 #include "kdem/pair_forces_batched.hpp"
 #include "kdem/pair_slot.hpp"
@@ -79,12 +80,12 @@ template <bool Friction>
 void compute_pair_forces_colored(const Particles& p, const Box& box, const NeighborList& list, const CellList& cells,
                                  const SlabColoring& coloring, const HookeParams& hp, const Vec3& gravity, double dt,
                                  bool update_history, ForceStart start = ForceStart::reset,
-                                 GatherChoice* gather = nullptr) {
+                                 GatherChoice* gather = nullptr, const ContactList* contacts = nullptr) {
 #if KDEM_CPU_LANES
   compute_pair_forces_colored_batched<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history, start,
-                                                gather);
+                                                gather, contacts);
 #else
-  (void)gather;
+  (void)gather, (void)contacts;  // pair by pair over the whole Verlet list: the same pairs that touch
   compute_pair_forces_colored_scalar<Friction>(p, box, list, cells, coloring, hp, gravity, dt, update_history, start);
 #endif
 }

@@ -32,6 +32,17 @@ Simulation::Simulation(const EngineSettings& settings, const Particles& particle
                                                                                       : PairKernel::full_list;
   list_.skin = s_.skin;
   list_.capacity = s_.initial_neighbor_capacity;
+  if (!(s_.contact_margin <= s_.skin)) {  // NaN too
+    std::ostringstream m;
+    m << "contact_margin = " << s_.contact_margin << " cm: must be at most the skin (" << s_.skin
+      << " cm); < 0 picks skin / " << kContactMarginPerSkin << ", 0 turns the contact list off";
+    throw std::invalid_argument(m.str());
+  }
+  contact_margin_ = s_.contact_margin < 0.0 ? s_.skin / kContactMarginPerSkin : s_.contact_margin;
+#if !KDEM_CPU_LANES
+  contact_margin_ = 0.0;  // the sweep pair by pair tests every pair of the Verlet list
+#endif
+  if (pair_kernel_ != PairKernel::colored) contact_margin_ = 0.0;
   refresh_max_radius();
   validate_geometry();
 }
@@ -118,6 +129,7 @@ void Simulation::build_list() {
   const CellGrid grid = make_cell_grid(s_.box, cutoff, 2L * p_.n + 1024);
   cells_.build(p_, s_.box, grid);
   build_neighbor_list(list_, p_, s_.box, cells_, friction_);
+  contacts_.current = false;
   wall_candidates_stale_ = true;
   if (pair_kernel_ == PairKernel::colored &&
       (grid.slabs() != colored_slabs_ || grid.slab_axis() != colored_axis_)) {
@@ -127,15 +139,16 @@ void Simulation::build_list() {
   }
 }
 
-void Simulation::compute_forces(bool update_history, ForceStart start, bool with_walls) {
+void Simulation::compute_forces(bool update_history, ForceStart start, bool with_walls,
+                                const ContactList* contacts) {
   Kokkos::Timer timer;
   if (pair_kernel_ == PairKernel::colored) {
     if (friction_)
       compute_pair_forces_colored<true>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity, s_.dt,
-                                        update_history, start, &gather_);
+                                        update_history, start, &gather_, contacts);
     else
       compute_pair_forces_colored<false>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity, s_.dt,
-                                         update_history, start, &gather_);
+                                         update_history, start, &gather_, contacts);
   } else if (friction_) {
     compute_pair_forces<true>(p_, s_.box, list_, s_.contact, s_.gravity, s_.dt, update_history);
   } else {
@@ -207,7 +220,7 @@ double Simulation::first_half_step() {
   const bool rotation = friction_ || wall_friction_;
   const bool reset = reset_in_first_half();
   Kokkos::Timer timer;
-  const Vec3View& x_ref = list_.x_at_build;
+  const DisplacementRefs x_ref = displacement_refs();
   const double max_d2 = rotation ? (reset ? initial_integrate<true, true>(p_, s_.dt, x_ref, s_.gravity)
                                           : initial_integrate<true>(p_, s_.dt, x_ref))
                                  : (reset ? initial_integrate<false, true>(p_, s_.dt, x_ref, s_.gravity)
@@ -216,18 +229,45 @@ double Simulation::first_half_step() {
   return max_d2;
 }
 
-void Simulation::rebuild_if_drifted(double max_disp_sq) {
+DisplacementRefs Simulation::displacement_refs() {
+  measured_with_contacts_ = contact_margin_ > 0.0 && contacts_.current;
+  if (!measured_with_contacts_) return DisplacementRefs(list_.x_at_build);
+  // contact_scale |x - contacts|^2 exceeds (skin / 2)^2 where |x - contacts| exceeds margin / 2.
+  const double scale = (s_.skin / contact_margin_) * (s_.skin / contact_margin_);
+  return DisplacementRefs(list_.x_at_build, contacts_.x_ref, scale);
+}
+
+void Simulation::rebuild_if_drifted(double measure) {
   const double half_skin = 0.5 * s_.skin;
+  if (!(measure > half_skin * half_skin)) return;
+  // The Verlet list's own displacement, where the measure may be the contact list's: the same value
+  // as the drift's, so the Verlet list is rebuilt exactly where it would be without a contact list.
+  const double max_disp_sq = measured_with_contacts_ ? max_displacement_sq(p_, list_.x_at_build) : measure;
   if (max_disp_sq > half_skin * half_skin) {
     const bool reorder = s_.reorder_every > 0 && (list_.builds % s_.reorder_every) == 0;
     rebuild_neighbors(reorder);  // permutes f and torque with the particles: a reset stays a reset
   }
+  contacts_.current = false;  // a particle moved half the contact margin (or the list was rebuilt)
+}
+
+const ContactList* Simulation::contacts_for_forces() {
+  if (contact_margin_ <= 0.0) return nullptr;
+  if (!contacts_.current) {
+    Kokkos::Timer timer;
+    refresh_contact_list(contacts_, p_, s_.box, list_, contact_margin_);
+    if (profile_) {
+      Kokkos::fence();
+      times_.neighbor += timer.seconds();
+    }
+  }
+  return &contacts_;
 }
 
 void Simulation::forces_after_drift(double max_disp_sq) {
   rebuild_if_drifted(max_disp_sq);
+  const ContactList* contacts = contacts_for_forces();
   const ForceStart start = reset_in_first_half() ? ForceStart::already_reset : ForceStart::reset;
-  compute_forces(true, start, !walls_in_second_half());
+  compute_forces(true, start, !walls_in_second_half(), contacts);
 }
 
 void Simulation::second_half_step() {
@@ -264,7 +304,7 @@ double Simulation::second_half_and_next_first_half() {
   const int nw = with_walls ? refresh_wall_candidates() : 0;
   return with_seam_kind(with_walls, [&](auto rotation, auto wall_friction) {
     return finish_step_and_start_next<decltype(rotation)::value, decltype(wall_friction)::value>(
-        p_, with_walls, walls_, nw, wall_candidates_, wall_history_, s_.dt, list_.x_at_build, reset_in_first_half(),
+        p_, with_walls, walls_, nw, wall_candidates_, wall_history_, s_.dt, displacement_refs(), reset_in_first_half(),
         s_.gravity);
   });
 }
@@ -278,11 +318,13 @@ double Simulation::forces_and_seam(double max_disp_sq) {
 #if KDEM_CPU_LANES
   if (pair_kernel_ == PairKernel::colored) {
     rebuild_if_drifted(max_disp_sq);
+    const ContactList* contacts = contacts_for_forces();
     const bool with_walls = walls_in_second_half();
     const int nw = with_walls ? refresh_wall_candidates() : 0;
     const ForceStart start = reset_in_first_half() ? ForceStart::already_reset : ForceStart::reset;
     return with_seam_kind(with_walls, [&](auto rotation, auto wall_friction) {
-      return sweep_then_seam<decltype(rotation)::value, decltype(wall_friction)::value>(with_walls, nw, start);
+      return sweep_then_seam<decltype(rotation)::value, decltype(wall_friction)::value>(with_walls, nw, start,
+                                                                                         contacts);
     });
   }
 #endif
@@ -291,19 +333,19 @@ double Simulation::forces_and_seam(double max_disp_sq) {
 }
 
 template <bool Rotation, bool WallFriction>
-double Simulation::sweep_then_seam(bool with_walls, int nwalls, ForceStart start) {
+double Simulation::sweep_then_seam(bool with_walls, int nwalls, ForceStart start, const ContactList* contacts) {
 #if KDEM_CPU_LANES
   const SeamBlocks<Rotation, WallFriction> seam(p_, with_walls, walls_, nwalls, wall_candidates_, wall_history_, s_.dt,
-                                                list_.x_at_build, reset_in_first_half(), s_.gravity);
+                                                displacement_refs(), reset_in_first_half(), s_.gravity);
   if constexpr (Rotation) {  // particle friction turns them: without rotation there is none
     if (friction_)
       return compute_pair_forces_colored_batched_then<true>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity,
-                                                            s_.dt, true, start, &gather_, seam);
+                                                            s_.dt, true, start, &gather_, contacts, seam);
   }
   return compute_pair_forces_colored_batched_then<false>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity,
-                                                         s_.dt, true, start, &gather_, seam);
+                                                         s_.dt, true, start, &gather_, contacts, seam);
 #else
-  (void)with_walls, (void)nwalls, (void)start;
+  (void)with_walls, (void)nwalls, (void)start, (void)contacts;
   throw std::logic_error("sweep_then_seam: the colored sweep on lanes is not built for this backend");
 #endif
 }

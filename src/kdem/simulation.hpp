@@ -11,7 +11,9 @@
 #include "kdem/box.hpp"
 #include "kdem/cell_list.hpp"
 #include "kdem/contact_hooke_history.hpp"
+#include "kdem/contact_list.hpp"
 #include "kdem/contact_virial.hpp"
+#include "kdem/integrate.hpp"
 #include "kdem/engine_state.hpp"
 #include "kdem/neighbor_list.hpp"
 #include "kdem/pair_forces_colored.hpp"
@@ -32,6 +34,11 @@ struct EngineSettings {
   Vec3 gravity{0.0, 0.0, 0.0};
   double dt = 1e-6;
   double skin = 0.01;
+  // The colored CPU sweep's contact list (kernels/kdem/contact_list.hpp): the Verlet list's pairs
+  // whose gap is below this margin (plus four times the displacement since the Verlet build), refreshed
+  // from the Verlet list once a particle has moved half of it further. Never changes a result, only
+  // the time. < 0: skin / kContactMarginPerSkin; 0: none (the sweep tests every pair within the skin).
+  double contact_margin = -1.0;
   int reorder_every = 0;       // spatial sort every this many neighbour builds (0: never)
   int initial_neighbor_capacity = 16;
   PairKernel pair_kernel = PairKernel::automatic;
@@ -102,6 +109,9 @@ class Simulation {
     return p_;
   }
   const NeighborList& neighbor_list() const { return list_; }
+  // The colored CPU sweep's contact list, and how often it was refreshed (0 without one).
+  const ContactList& contact_list() const { return contacts_; }
+  double contact_margin() const { return contact_margin_; }
   // The cells as binned at the last neighbour build, and the colored sweep's slab schedule (for
   // benchmarks that drive the kernels one by one).
   const CellList& cell_list() const { return cells_; }
@@ -128,7 +138,10 @@ class Simulation {
   void validate_geometry() const;
   // Pair (and, with_walls, wall) forces into f and torque. step() passes ForceStart::already_reset
   // and no walls when its fused passes do those parts.
-  void compute_forces(bool update_history, ForceStart start = ForceStart::reset, bool with_walls = true);
+  // The sweep runs over `contacts` where given (valid for the current positions), else over the
+  // whole Verlet list.
+  void compute_forces(bool update_history, ForceStart start = ForceStart::reset, bool with_walls = true,
+                      const ContactList* contacts = nullptr);
   void apply_order(const IntView& order);  // gather every per-particle array (history rows too)
   void refresh_max_radius();
   void upload_walls();  // copies walls_host_ to the device and marks the wall candidates stale
@@ -142,7 +155,14 @@ class Simulation {
   bool reset_in_first_half() const;
   bool walls_in_second_half() const;
   double first_half_step();
-  void rebuild_if_drifted(double max_disp_sq);
+  // The references of the next drift's displacement measure (integrate.hpp), and whether it
+  // includes the contact list's.
+  DisplacementRefs displacement_refs();
+  // Rebuilds the Verlet list where the measure shows a particle moved half the skin, and marks the
+  // contact list stale where one moved half its margin.
+  void rebuild_if_drifted(double measure);
+  // The contact list for the next forces (refreshed if stale), or null where the sweep has none.
+  const ContactList* contacts_for_forces();
   void forces_after_drift(double max_disp_sq);
   void second_half_step();
   double second_half_and_next_first_half();
@@ -154,7 +174,7 @@ class Simulation {
   // one parallel region (sweep_then_seam).
   double forces_and_seam(double max_disp_sq);
   template <bool Rotation, bool WallFriction>
-  double sweep_then_seam(bool with_walls, int nwalls, ForceStart start);
+  double sweep_then_seam(bool with_walls, int nwalls, ForceStart start, const ContactList* contacts);
 
   EngineSettings s_;
   Particles p_;
@@ -169,6 +189,9 @@ class Simulation {
   int colored_slabs_ = -1;  // slab count and axis the coloring was made for
   int colored_axis_ = -1;
   GatherChoice gather_;  // how the colored sweep on lanes gathers its batches, sweep by sweep
+  ContactList contacts_;
+  double contact_margin_ = 0.0;  // resolved; 0: no contact list
+  bool measured_with_contacts_ = false;  // the last displacement measure included the contact list's
   PairKernel pair_kernel_ = PairKernel::full_list;
   bool friction_ = false;       // particle-particle tangential forces and history
   bool wall_friction_ = false;  // particle-wall tangential forces and history
