@@ -203,6 +203,11 @@ int main(int argc, char** argv) {
                                                                    s.gravity, s.dt, true, ForceStart::reset, &two_pass,
                                                                    &contacts);
                        }, {}});
+    kernels.push_back({"pair_contacts_one", "pair forces, friction, one pass, over the engine's contact list", [&] {
+                         compute_pair_forces_colored_batched<true>(p, s.box, list, cells, coloring, s.contact,
+                                                                   s.gravity, s.dt, true, ForceStart::reset, &one_pass,
+                                                                   &contacts);
+                       }, {}});
 #endif
     kernels.push_back({"pair_scalar", "pair forces, friction, colored sweep pair by pair", [&] {
                          compute_pair_forces_colored_scalar<true>(p, s.box, list, cells, coloring, s.contact,

@@ -30,6 +30,7 @@ struct HopperConfig {
   double kn = 0, kt = 0, gamma_n = 0, gamma_t = 0, mu = 0;
   // [neighbor]
   double skin = 0.02;
+  double contact_margin = -1.0;  // [cm] the CPU sweep's contact list (EngineSettings); < 0: skin / 8
   long reorder_every = 20;
   std::string pair_kernel = "auto";
   // [protocol]

@@ -490,6 +490,7 @@ class ReplicaRunner {
     s.gravity = {0.0, -c_.gravity, 0.0};
     s.dt = c_.dt;
     s.skin = c_.skin;
+    s.contact_margin = c_.contact_margin;
     s.reorder_every = static_cast<int>(c_.reorder_every);
     s.pair_kernel = pair_kernel_named(c_.pair_kernel);
     s.health_every = static_cast<int>(c_.health_every);

@@ -21,6 +21,7 @@ EngineSettings engine_settings(const SceneConfig& c) {
   s.gravity = {c.gravity[0], c.gravity[1], c.gravity[2]};
   s.dt = c.dt;
   s.skin = c.skin;
+  s.contact_margin = c.contact_margin;
   s.reorder_every = static_cast<int>(c.reorder_every);
   s.pair_kernel = pair_kernel_named(c.pair_kernel);
   s.health_every = static_cast<int>(c.health_every);

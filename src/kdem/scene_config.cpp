@@ -120,6 +120,9 @@ SceneConfig parse_scene_config(const std::string& text, const std::string& sourc
   {
     TableReader t = root.table("neighbor");
     c.skin = t.number("skin", Range::positive(), 0.2 * c.diameter);
+    // The default is the engine's (kContactMarginPerSkin, kernels/kdem/contact_list.hpp; this library
+    // is built without Kokkos); 0 turns the contact list off. Never changes a result.
+    c.contact_margin = t.number("contact_margin", Range::closed(0.0, c.skin), c.skin / 8.0);
     c.reorder_every = t.integer("reorder_every", Range::closed(0, 1e9), 20);
     c.pair_kernel = t.string("pair_kernel", {"auto", "full_list", "colored"}, std::string("auto"));
     t.finish();

@@ -46,6 +46,7 @@ struct SceneConfig {
   double kn = 0, kt = 0, gamma_n = 0, gamma_t = 0, mu = 0;
   // [neighbor]
   double skin = 0.0;
+  double contact_margin = -1.0;  // [cm] the CPU sweep's contact list (EngineSettings); < 0: skin / 8
   long reorder_every = 0;
   std::string pair_kernel = "auto";  // "auto", "full_list" or "colored" (see EngineSettings)
   // [[walls]]
