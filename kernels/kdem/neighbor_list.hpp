@@ -77,6 +77,7 @@ inline int fill_neighbor_rows(const Particles& p, const Box& box, const CellList
   Kokkos::parallel_reduce(
       "kdem::neighbors::fill", Kokkos::RangePolicy<ExecSpace>(0, p.n),
       KOKKOS_LAMBDA(int i, int& local_max) {
+        const Box::Images box_images = b.images();  // in registers (Box::Images)
         const Vec3 xi = load3(x, i);
         const double ri = radius(i);
         int c[3];
@@ -93,12 +94,12 @@ inline int fill_neighbor_rows(const Particles& p, const Box& box, const CellList
                 const int j = sorted(s);
                 if (j == i) continue;
                 const Vec3 raw = xi - load3(x, j);
-                const Vec3 d = b.minimum_image(raw);
+                const Vec3 d = box_images.minimum_image(raw);
                 const double cut = ri + radius(j) + skin;
                 if (dot(d, d) < cut * cut) {
                   if (found < capacity) {
                     neighbors(i, found) = j;
-                    images(i, found) = b.image_code(raw);
+                    images(i, found) = box_images.image_code(raw);
                   }
                   ++found;
                 }
