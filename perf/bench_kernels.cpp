@@ -195,18 +195,29 @@ int main(int argc, char** argv) {
                        }, {}});
 #endif
 #if KDEM_CPU_LANES
-    // The two-pass sweep over the contact list the engine uses (its margin; at rest).
+    // The two-pass sweep over the contact list the engine uses (its margin; at rest). The whole-step
+    // kernels above rebuild the engine's Verlet list now and then, and a contact list names entries of
+    // the list it was refreshed from: it is refreshed again after each such build (a refresh at a
+    // block's first call, which is not timed), or its pairs would name another list's entries.
     ContactList contacts;
-    refresh_contact_list(contacts, p, s.box, list, sim.contact_margin() > 0.0 ? sim.contact_margin() : s.skin);
+    const double margin = sim.contact_margin() > 0.0 ? sim.contact_margin() : s.skin;
+    int contacts_of_build = -1;
+    auto current_contacts = [&]() -> const ContactList* {
+      if (contacts_of_build != list.builds) {
+        refresh_contact_list(contacts, p, s.box, list, margin);
+        contacts_of_build = list.builds;
+      }
+      return &contacts;
+    };
     kernels.push_back({"pair_contacts", "pair forces, friction, two passes, over the engine's contact list", [&] {
                          compute_pair_forces_colored_batched<true>(p, s.box, list, cells, coloring, s.contact,
                                                                    s.gravity, s.dt, true, ForceStart::reset, &two_pass,
-                                                                   &contacts);
+                                                                   current_contacts());
                        }, {}});
     kernels.push_back({"pair_contacts_one", "pair forces, friction, one pass, over the engine's contact list", [&] {
                          compute_pair_forces_colored_batched<true>(p, s.box, list, cells, coloring, s.contact,
                                                                    s.gravity, s.dt, true, ForceStart::reset, &one_pass,
-                                                                   &contacts);
+                                                                   current_contacts());
                        }, {}});
 #endif
     kernels.push_back({"pair_scalar", "pair forces, friction, colored sweep pair by pair", [&] {
