@@ -82,7 +82,9 @@ struct StampingPass {
   IntView visits, began;
   Kokkos::View<int, MemSpace> clock;
   int blocks, shift;
+  bool steals;
   KOKKOS_INLINE_FUNCTION int count() const { return blocks; }
+  KOKKOS_INLINE_FUNCTION bool steal() const { return steals; }
   KOKKOS_INLINE_FUNCTION double operator()(int b, double running_max) const {
     Kokkos::atomic_add(&visits(b), 1);
     began(b) = Kokkos::atomic_fetch_add(&clock(), 1);
@@ -97,35 +99,37 @@ TEST_CASE("the pass after the colors runs every block once, after every slab, an
           "[neighbor]") {
   for (int nslabs : {1, 5, 13, 40})
     for (int blocks : {0, 1, 3, 37})
-      for (int shift : {0, blocks / 2}) {  // the largest from the last block, or from the middle
-        INFO(nslabs << " slabs, " << blocks << " blocks, the largest from block " << blocks - 1 - shift);
-        std::vector<int> sizes(nslabs);
-        for (int s = 0; s < nslabs; ++s) sizes[s] = 1 + (3 * s) % 4;
-        const CellList cells = slabs_of_sizes(sizes);
-        const SlabColoring coloring = color_slabs(nslabs, true);
-        Kokkos::View<int, MemSpace> clock("clock");
-        auto start = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cells.cell_start);
-        IntView slab_end("slab_end", start(nslabs));  // the clock when each slab ended, at its first particle
-        Kokkos::View<double*, MemSpace> sink("sink", nslabs);
-        const StampingPass pass{IntView("visits", blocks), IntView("began", blocks), clock, blocks, shift};
-        const double result = for_each_slab_by_color_then("test", cells, coloring, KOKKOS_LAMBDA(int begin, int end) {
-          double w = 1.0;
-          for (int k = 0; k < (end - begin) * 20000; ++k) w = w * 0.999999 + 1e-9;
-          sink(begin % nslabs) = w;
-          slab_end(begin) = Kokkos::atomic_fetch_add(&clock(), 1);
-        }, pass);
-        Kokkos::fence();
-        REQUIRE(result == (blocks > 0 ? 1.5 * (blocks - 1) : 0.0));
-        auto visits = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), pass.visits);
-        auto began = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), pass.began);
-        auto ended = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), slab_end);
-        int last_slab = -1;
-        for (int s = 0; s < nslabs; ++s) last_slab = std::max(last_slab, ended(start(s)));
-        for (int b = 0; b < blocks; ++b) {
-          REQUIRE(visits(b) == 1);
-          REQUIRE(began(b) > last_slab);
+      for (int shift : {0, blocks / 2})  // the largest from the last block, or from the middle
+        for (bool steals : {true, false}) {  // blocks handed between threads or not
+          INFO(nslabs << " slabs, " << blocks << " blocks, the largest from block " << blocks - 1 - shift
+                      << (steals ? ", stealing" : ", each thread its own share"));
+          std::vector<int> sizes(nslabs);
+          for (int s = 0; s < nslabs; ++s) sizes[s] = 1 + (3 * s) % 4;
+          const CellList cells = slabs_of_sizes(sizes);
+          const SlabColoring coloring = color_slabs(nslabs, true);
+          Kokkos::View<int, MemSpace> clock("clock");
+          auto start = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cells.cell_start);
+          IntView slab_end("slab_end", start(nslabs));  // the clock when each slab ended, at its first particle
+          Kokkos::View<double*, MemSpace> sink("sink", nslabs);
+          const StampingPass pass{IntView("visits", blocks), IntView("began", blocks), clock, blocks, shift, steals};
+          const double result = for_each_slab_by_color_then("test", cells, coloring, KOKKOS_LAMBDA(int begin, int end) {
+            double w = 1.0;
+            for (int k = 0; k < (end - begin) * 20000; ++k) w = w * 0.999999 + 1e-9;
+            sink(begin % nslabs) = w;
+            slab_end(begin) = Kokkos::atomic_fetch_add(&clock(), 1);
+          }, pass);
+          Kokkos::fence();
+          REQUIRE(result == (blocks > 0 ? 1.5 * (blocks - 1) : 0.0));
+          auto visits = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), pass.visits);
+          auto began = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), pass.began);
+          auto ended = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), slab_end);
+          int last_slab = -1;
+          for (int s = 0; s < nslabs; ++s) last_slab = std::max(last_slab, ended(start(s)));
+          for (int b = 0; b < blocks; ++b) {
+            REQUIRE(visits(b) == 1);
+            REQUIRE(began(b) > last_slab);
+          }
         }
-      }
 }
 
 TEST_CASE("the colors' barrier spins long, and yields soon only with more threads than CPUs", "[neighbor]") {

@@ -63,6 +63,7 @@ struct SpinBarrier {
 struct NoPassAfter {
   KOKKOS_INLINE_FUNCTION int count() const { return 0; }
   KOKKOS_INLINE_FUNCTION double operator()(int, double running_max) const { return running_max; }
+  KOKKOS_INLINE_FUNCTION bool steal() const { return false; }
 };
 
 // The colors of `coloring` in one team of host threads (see above). Within a color each thread
@@ -167,7 +168,9 @@ struct TeamOfColors {
     if (pass_items == 0) return;
     barrier->wait();  // every slab is swept
     double running_max = 0.0;
-    for (int k = 0; k < threads; ++k) {
+    // Its own share, then (where `after` allows it) what is left of the others'.
+    const int shares = after.steal() ? threads : 1;
+    for (int k = 0; k < shares; ++k) {
       Range* r = range(colors, (t + k) % threads);
       for (int b = take(r, k == 0); b >= 0; b = take(r, k == 0)) running_max = after(b, running_max);
     }

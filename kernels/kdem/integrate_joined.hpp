@@ -18,6 +18,9 @@ namespace kdem {
 // false) the candidates are never read; with reset_forces, f restarts at m g and (with Rotation) the
 // torque at zero, as in initial_integrate<Rotation, true>. The blocks may run in any order and on
 // any thread (the pair sweep's region runs them after its last color: colored_sweep.hpp).
+// The fewest particles for which the seam's blocks are handed between threads (SeamBlocks::steal).
+constexpr int kSeamStealMinParticles = 20000;
+
 template <bool Rotation, bool WallFriction>
 struct SeamBlocks {
   static_assert(Rotation || !WallFriction, "wall friction turns the particles: rotation is integrated");
@@ -42,6 +45,16 @@ struct SeamBlocks {
         blocks(wall_balanced_blocks(n, KickChunk<Rotation>::kSize, with_walls_, candidates)) {}
 
   KOKKOS_INLINE_FUNCTION int count() const { return blocks.count; }
+
+  // Whether a thread done with its own blocks in the sweep's region (colored_sweep.hpp) takes what
+  // is left of another's. A block taken so moves its particles' lines to the other core, and back
+  // for the next sweep: on this project's VM a line takes about 200 ns from one core to the other
+  // (a ping-pong between the two, 400 ns the round trip). Where the particles fit in the cores'
+  // caches that costs more than the wait it saves: a CPU hopper replica ran 2-3 % faster without
+  // (42.1-42.3 s against 43.2-43.7 s, alternating), and 10 steps of the 3k bed 10-35 % (a noisy
+  // hour), while the 60k bed ran slower in 2 of 3 rounds (docs/performance.md). The threshold lies
+  // between the cases measured; it is not a located crossover.
+  KOKKOS_INLINE_FUNCTION bool steal() const { return n >= kSeamStealMinParticles; }
 
   KOKKOS_INLINE_FUNCTION double operator()(int b, double running_max) const {
     double block_max = running_max;  // in a local, as in initial_integrate
