@@ -12,15 +12,15 @@
 
 namespace kdem {
 
+// The fewest particles for which the seam's blocks are handed between threads (SeamBlocks::steal).
+constexpr int kSeamStealMinParticles = 20000;
+
 // The seam cut into blocks of particles (wall_balanced_blocks): block b's particles are taken
 // through the seam by operator()(b, running_max), which returns the larger of running_max and
 // their squared displacements since x_ref after the drift of step n+1. Without walls (with_walls
 // false) the candidates are never read; with reset_forces, f restarts at m g and (with Rotation) the
 // torque at zero, as in initial_integrate<Rotation, true>. The blocks may run in any order and on
 // any thread (the pair sweep's region runs them after its last color: colored_sweep.hpp).
-// The fewest particles for which the seam's blocks are handed between threads (SeamBlocks::steal).
-constexpr int kSeamStealMinParticles = 20000;
-
 template <bool Rotation, bool WallFriction>
 struct SeamBlocks {
   static_assert(Rotation || !WallFriction, "wall friction turns the particles: rotation is integrated");
