@@ -36,10 +36,13 @@ struct SpinBarrier {
   int threads = 1;
   long spins_before_yield = 1L << 16;
 
-  // The spin for `threads` threads on this machine.
+  // The spin for `threads` threads on this machine. The CPU count is read once per process: glibc
+  // reads it from /sys/devices/system/cpu/online at each call, and read at each sweep that took 3 %
+  // of a CPU hopper replica's samples, on the thread that runs the step's serial parts while the
+  // others wait (docs/performance.md).
   void set_threads(int n) {
     threads = n;
-    const unsigned cpus = std::thread::hardware_concurrency();  // 0: unknown
+    static const unsigned cpus = std::thread::hardware_concurrency();  // 0: unknown
     spins_before_yield = cpus > 0 && static_cast<unsigned>(n) > cpus ? 1L << 8 : 1L << 16;
   }
 
