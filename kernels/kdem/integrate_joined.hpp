@@ -35,6 +35,13 @@ struct SeamBlocks {
   SeamBlocks(const Particles& p, bool with_walls_, const WallView& walls, int nwalls, const WallCandidates& candidates,
              const HistoryView& wall_history, double dt, const DisplacementRefs& x_ref, bool reset_forces_,
              const Vec3& gravity)
+      : SeamBlocks(p, with_walls_, walls, nwalls, candidates, wall_history, dt, x_ref, reset_forces_, gravity,
+                   wall_balanced_blocks(p.n, KickChunk<Rotation>::kSize, with_walls_, candidates)) {}
+
+  // With the blocks cut already (wall_balanced_blocks with KickChunk<Rotation>::kSize, as above).
+  SeamBlocks(const Particles& p, bool with_walls_, const WallView& walls, int nwalls, const WallCandidates& candidates,
+             const HistoryView& wall_history, double dt, const DisplacementRefs& x_ref, bool reset_forces_,
+             const Vec3& gravity, const ChunkBlocks& blocks_)
       : wall_sum(p, walls, nwalls, wall_history, dt, true),
         kick(p, dt),
         drift(p, dt, x_ref, gravity),
@@ -42,7 +49,7 @@ struct SeamBlocks {
         n(p.n),
         with_walls(with_walls_),
         reset_forces(reset_forces_),
-        blocks(wall_balanced_blocks(n, KickChunk<Rotation>::kSize, with_walls_, candidates)) {}
+        blocks(blocks_) {}
 
   KOKKOS_INLINE_FUNCTION int count() const { return blocks.count; }
 
