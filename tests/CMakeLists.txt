@@ -35,6 +35,7 @@ add_executable(kdem_tests
   test_lammps_hopper_parity.cpp
   test_stability.cpp
   test_wall_balanced_blocks.cpp
+  test_sweep_schedule.cpp
   test_slab_coloring.cpp
   test_colored_sweep.cpp
   test_contact_list.cpp)

@@ -1,9 +1,11 @@
 // The schedule of the colored pair sweeps (kernels/kdem/colored_sweep.hpp): every slab swept once,
-// and every slab of a color only after all of the previous color's slabs are done (the two
-// properties that make the sweep free of races). ctest runs this with 1 and with 2 threads; with
-// more than one, the slabs' uneven work makes threads finish their shares at different times and
-// take slabs from each other's; the pass after the colors (the seam of two steps in Simulation::run)
-// must start only once every slab is done, and its result is the largest over all threads.
+// and of two slabs up to two apart (around the ring where periodic), the one of the earlier color
+// done before the other starts (the two properties that make the sweep free of races and its sums
+// ordered by color). ctest runs this with 1 and with 2 threads; with more than one, the slabs' uneven
+// work makes threads finish their colors at different times, and the schedule moves its domains
+// from sweep to sweep (sweep_schedule.hpp); the pass after the colors (the seam of two steps in
+// Simulation::run) must start only once every slab is done, and its result is the largest over all
+// threads.
 #include <algorithm>
 #include <thread>
 #include <catch2/catch.hpp>
@@ -30,7 +32,7 @@ CellList slabs_of_sizes(const std::vector<int>& sizes) {
 
 }  // namespace
 
-TEST_CASE("the colored schedule sweeps every slab once, each color after the one before", "[neighbor]") {
+TEST_CASE("the colored schedule sweeps every slab once, slabs near each other in color order", "[neighbor]") {
   for (int periodic = 0; periodic < 2; ++periodic)
     for (int nslabs : {1, 2, 3, 4, 7, 13, 40, 63}) {
       INFO(nslabs << " slabs, " << (periodic ? "periodic" : "open"));
@@ -39,37 +41,51 @@ TEST_CASE("the colored schedule sweeps every slab once, each color after the one
       const CellList cells = slabs_of_sizes(sizes);
       const SlabColoring coloring = color_slabs(nslabs, periodic != 0);
       auto start = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cells.cell_start);
+      auto order = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), coloring.slabs);
+      std::vector<int> color_of(nslabs, -1);
+      for (int c = 0; c < coloring.colors(); ++c)
+        for (int q = coloring.offsets[c]; q < coloring.offsets[c + 1]; ++q) color_of[order(q)] = c;
       // slab_at(begin): the slab whose particles start at `begin` (the slabs are not empty).
       IntView slab_at("slab_at", start(nslabs));
       auto slab_at_h = Kokkos::create_mirror_view(slab_at);
       for (int s = 0; s < nslabs; ++s) slab_at_h(start(s)) = s;
       Kokkos::deep_copy(slab_at, slab_at_h);
 
-      IntView visits("visits", nslabs), began("began", nslabs), ended("ended", nslabs);
-      Kokkos::View<int, MemSpace> clock("clock");
-      Kokkos::View<double*, MemSpace> sink("sink", nslabs);
-      for_each_slab_by_color("test", cells, coloring, KOKKOS_LAMBDA(int begin, int end) {
-        const int s = slab_at(begin);
-        Kokkos::atomic_add(&visits(s), 1);
-        began(s) = Kokkos::atomic_fetch_add(&clock(), 1);
-        double w = 1.0;  // uneven work: (end - begin) x 20,000 steps of a chain the compiler cannot drop
-        for (int k = 0; k < (end - begin) * 20000; ++k) w = w * 0.999999 + 1e-9;
-        sink(s) = w;
-        ended(s) = Kokkos::atomic_fetch_add(&clock(), 1);
-      });
-      Kokkos::fence();
-      auto visits_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), visits);
-      auto began_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), began);
-      auto ended_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ended);
-      auto order = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), coloring.slabs);
-      for (int s = 0; s < nslabs; ++s) REQUIRE(visits_h(s) == 1);
-      for (int c = 1; c < coloring.colors(); ++c) {
-        int last_end = -1, first_begin = 1 << 30;
-        for (int q = coloring.offsets[c - 1]; q < coloring.offsets[c]; ++q) last_end = std::max(last_end, ended_h(order(q)));
-        for (int q = coloring.offsets[c]; q < coloring.offsets[c + 1]; ++q)
-          first_begin = std::min(first_begin, began_h(order(q)));
-        INFO("color " << c);
-        REQUIRE(first_begin > last_end);
+      // Sweeps enough for the schedule to measure and move its domains several times; the slabs'
+      // work changes from sweep to sweep (heavy at one end, then at the other), so that they do move.
+      for (int sweep = 0; sweep < 3 * SweepSchedule::kMeasureEvery + 2; ++sweep) {
+        INFO("sweep " << sweep);
+        IntView visits("visits", nslabs), began("began", nslabs), ended("ended", nslabs);
+        Kokkos::View<int, MemSpace> clock("clock");
+        Kokkos::View<double*, MemSpace> sink("sink", nslabs);
+        const int heavy_end = (sweep / SweepSchedule::kMeasureEvery) % 2;
+        for_each_slab_by_color("test", cells, coloring, KOKKOS_LAMBDA(int begin, int end) {
+          const int s = slab_at(begin);
+          Kokkos::atomic_add(&visits(s), 1);
+          began(s) = Kokkos::atomic_fetch_add(&clock(), 1);
+          // Uneven work: (end - begin) x up to 40,000 steps of a chain the compiler cannot drop.
+          const int weight = heavy_end == 0 ? nslabs - s : s + 1;
+          double w = 1.0;
+          for (int k = 0; k < (end - begin) * 40000 * weight / nslabs; ++k) w = w * 0.999999 + 1e-9;
+          sink(s) = w;
+          ended(s) = Kokkos::atomic_fetch_add(&clock(), 1);
+        });
+        Kokkos::fence();
+        auto visits_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), visits);
+        auto began_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), began);
+        auto ended_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ended);
+        for (int s = 0; s < nslabs; ++s) REQUIRE(visits_h(s) == 1);
+        for (int s = 0; s < nslabs; ++s)
+          for (int d = -2; d <= 2; ++d) {
+            int q = s + d;
+            if (q < 0 || q >= nslabs) {
+              if (!periodic) continue;
+              q = ((q % nslabs) + nslabs) % nslabs;
+            }
+            if (color_of[q] >= color_of[s]) continue;
+            INFO("slab " << q << " (color " << color_of[q] << ") before slab " << s << " (color " << color_of[s] << ")");
+            REQUIRE(ended_h(q) < began_h(s));
+          }
       }
     }
 }

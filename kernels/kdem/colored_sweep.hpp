@@ -4,18 +4,21 @@
 // work), and each slab's particles serially in the cell order of the last neighbour build. Which
 // slab runs on which thread never changes a result: slabs of one color share no particle.
 //
-// On a host backend all colors run in one parallel region: one team of all the host threads, with a
-// team barrier between colors. On the 2-core development machine three empty dynamic regions
-// (a RangePolicy each) cost 11-12 us, one team region with three colors about 4 us; at 3,000
-// particles (the CPU hopper) a step's sweep takes 80-100 us (docs/performance.md). On a device
-// backend, and where the host has more threads than one team may hold, each color is a parallel
-// region of its own.
+// On a host backend all colors run in one parallel region: one team of all the host threads. On the
+// 2-core development machine three empty dynamic regions (a RangePolicy each) cost 11-12 us, one
+// team region with three colors about 4 us; at 3,000 particles (the CPU hopper) a step's sweep
+// takes 50-100 us (docs/performance.md). In scenes of fewer than kStealMinParticles particles each
+// thread keeps a domain of slabs, cut by measured cost, with no barrier between the colors
+// (TeamOfDomains, sweep_schedule.hpp); in larger ones the slabs of a color are shared out anew at
+// each color, with a team barrier between colors (TeamOfColors). On a device backend, and where the
+// host has more threads than one team may hold, each color is a parallel region of its own.
 #include <atomic>
 #include <thread>
 #include <type_traits>
 
 #include "kdem/cell_list.hpp"
 #include "kdem/slab_coloring.hpp"
+#include "kdem/sweep_schedule.hpp"
 
 namespace kdem {
 
@@ -181,6 +184,73 @@ struct TeamOfColors {
   }
 };
 
+// The colors of `coloring` in one team of host threads, each on a domain of consecutive slabs that
+// stays its own from sweep to sweep, without barriers between the colors (sweep_schedule.hpp); then
+// the pass after the colors, each thread on its run of the items, once every slab is swept. A thread
+// that finishes a color early goes on with the inside of its domain while the others finish theirs;
+// it waits only at its domain's edge, and the domains are cut so that the threads' sweeps take about
+// as long.
+template <class SlabSweep, class PassAfter>
+struct TeamOfDomains {
+  using Policy = Kokkos::TeamPolicy<ExecSpace>;
+  using Member = typename Policy::member_type;
+  static constexpr int kStride = SweepSchedule::kStride;
+
+  const int* cell_start;  // host memory, as all of the below
+  int per_slab;
+  SweepSchedule* schedule;
+  const int* plan;
+  const int* first;
+  const int* boundary;
+  SlabSweep sweep;
+  PassAfter after;
+  double* maxima;  // each thread's largest result of `after`, kStride apart
+  SpinBarrier* barrier;
+  bool measure;
+
+  void sweep_slab(int s) const {
+    const int begin = cell_start[s * per_slab], end = cell_start[(s + 1) * per_slab];
+    if (!measure) {
+      sweep(begin, end);
+      return;
+    }
+    const unsigned long long t0 = schedule_ticks();
+    sweep(begin, end);
+    schedule->slab_ticks[s] = static_cast<double>(schedule_ticks() - t0);
+  }
+
+  // Until every other thread whose domain lies within two slabs of s has swept `colors` colors.
+  void wait_near(int s, int t, int colors) const {
+    for (int d = -2; d <= 2; ++d) {
+      const int q = schedule->neighbour_slab(s, d);
+      if (q < 0) continue;
+      const int u = schedule->owner[q];
+      if (u != t) schedule->progress[u].wait_for(colors, barrier->spins_before_yield);
+    }
+  }
+
+  void operator()(const Member& m) const {
+    const int t = m.team_rank();
+    const int colors = schedule->colors;
+    for (int c = 0; c < colors; ++c) {
+      const int k = t * colors + c;
+      for (int q = first[k]; q < boundary[k]; ++q) sweep_slab(plan[q]);
+      for (int q = boundary[k]; q < first[k + 1]; ++q) {
+        if (c > 0) wait_near(plan[q], t, c);
+        sweep_slab(plan[q]);
+      }
+      schedule->progress[t].colors_done.store(c + 1, std::memory_order_release);
+    }
+    if (after.count() == 0) return;
+    barrier->wait();  // every slab is swept
+    const unsigned long long t0 = measure ? schedule_ticks() : 0;
+    double running_max = 0.0;
+    for (int b = schedule->runs.begin(t); b < schedule->runs.end(t); ++b) running_max = after(b, running_max);
+    maxima[t * kStride] = running_max;
+    if (measure) schedule->run_ticks[t * kStride] = static_cast<double>(schedule_ticks() - t0);
+  }
+};
+
 }  // namespace colored_sweep_detail
 
 // Calls sweep(begin, end) once for every slab, where [begin, end) are the slab's positions in
@@ -197,6 +267,31 @@ double for_each_slab_by_color_then(const char* label, const CellList& cells, con
   auto slabs = coloring.slabs;
   const int per_slab = cells.grid.cells_per_slab();
   if constexpr (std::is_same<ExecSpace, Kokkos::DefaultHostExecutionSpace>::value) {
+    if (!after.steal() && static_cast<int>(cells.sorted.extent(0)) < kStealMinParticles) {
+      using Team = colored_sweep_detail::TeamOfDomains<SlabSweep, PassAfter>;
+      const int threads = static_cast<int>(ExecSpace().concurrency());
+      SweepSchedule& schedule = *coloring.schedule;
+      const int* slabs_h = slabs.data();  // host memory
+      schedule.prepare(cell_start.data(), per_slab, coloring.offsets, slabs_h, coloring.periodic, threads,
+                       after.count());
+      double maxima[Team::kStride * colored_sweep_detail::TeamOfColors<SlabSweep, PassAfter>::kMaxThreads];
+      colored_sweep_detail::SpinBarrier barrier;
+      barrier.set_threads(threads);
+      const Team team{cell_start.data(), per_slab,       &schedule, schedule.plan.data(), schedule.first.data(),
+                      schedule.boundary.data(), sweep, after,     maxima,     &barrier,  schedule.measuring()};
+      const typename Team::Policy probe(1, 1);
+      if (threads <= colored_sweep_detail::TeamOfColors<SlabSweep, PassAfter>::kMaxThreads &&
+          threads <= probe.team_size_max(team, Kokkos::ParallelForTag())) {
+        Kokkos::parallel_for(label, typename Team::Policy(1, threads), team);
+        schedule.finish(coloring.offsets, slabs_h);
+        double result = 0.0;
+        for (int t = 0; t < threads && after.count() > 0; ++t) {
+          const double m = maxima[t * Team::kStride];
+          result = m > result ? m : result;
+        }
+        return result;
+      }
+    }
     using Team = colored_sweep_detail::TeamOfColors<SlabSweep, PassAfter>;
     double maxima[Team::kMaxThreads * Team::kStride];
     const int colors = coloring.colors() > 0 ? coloring.colors() : 0;  // none before the first build

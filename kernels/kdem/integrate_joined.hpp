@@ -7,13 +7,23 @@
 // which both kicks share. Simulation::run uses it between the steps of a run, where nothing looks
 // at the velocities of the completed step.
 #include "kdem/integrate.hpp"
+#include "kdem/sweep_schedule.hpp"
 #include "kdem/wall_balanced_blocks.hpp"
 #include "kdem/walls.hpp"
 
 namespace kdem {
 
-// The fewest particles for which the seam's blocks are handed between threads (SeamBlocks::steal).
-constexpr int kSeamStealMinParticles = 20000;
+
+// The seam's blocks: in scenes where they stay with their thread (SeamBlocks::steal), one chunk
+// each, which the colored sweep's schedule cuts into a run per thread by measured cost
+// (sweep_schedule.hpp); in larger ones, those of wall_balanced_blocks, handed between threads.
+inline ChunkBlocks seam_blocks(int n, int chunk_size, bool with_walls, const WallCandidates& candidates) {
+  if (n >= kStealMinParticles) return wall_balanced_blocks(n, chunk_size, with_walls, candidates);
+  ChunkBlocks blocks;
+  blocks.count = (n + chunk_size - 1) / chunk_size;
+  blocks.one_chunk_each = true;
+  return blocks;
+}
 
 // The seam cut into blocks of particles (wall_balanced_blocks): block b's particles are taken
 // through the seam by operator()(b, running_max), which returns the larger of running_max and
@@ -36,9 +46,9 @@ struct SeamBlocks {
              const HistoryView& wall_history, double dt, const DisplacementRefs& x_ref, bool reset_forces_,
              const Vec3& gravity)
       : SeamBlocks(p, with_walls_, walls, nwalls, candidates, wall_history, dt, x_ref, reset_forces_, gravity,
-                   wall_balanced_blocks(p.n, KickChunk<Rotation>::kSize, with_walls_, candidates)) {}
+                   seam_blocks(p.n, KickChunk<Rotation>::kSize, with_walls_, candidates)) {}
 
-  // With the blocks cut already (wall_balanced_blocks with KickChunk<Rotation>::kSize, as above).
+  // With the blocks cut already (seam_blocks with KickChunk<Rotation>::kSize, as above).
   SeamBlocks(const Particles& p, bool with_walls_, const WallView& walls, int nwalls, const WallCandidates& candidates,
              const HistoryView& wall_history, double dt, const DisplacementRefs& x_ref, bool reset_forces_,
              const Vec3& gravity, const ChunkBlocks& blocks_)
@@ -61,7 +71,7 @@ struct SeamBlocks {
   // (42.1-42.3 s against 43.2-43.7 s, alternating), and 10 steps of the 3k bed 10-35 % (a noisy
   // hour), while the 60k bed ran slower in 2 of 3 rounds (docs/performance.md). The threshold lies
   // between the cases measured; it is not a located crossover.
-  KOKKOS_INLINE_FUNCTION bool steal() const { return n >= kSeamStealMinParticles; }
+  KOKKOS_INLINE_FUNCTION bool steal() const { return n >= kStealMinParticles; }
 
   KOKKOS_INLINE_FUNCTION double operator()(int b, double running_max) const {
     double block_max = running_max;  // in a local, as in initial_integrate

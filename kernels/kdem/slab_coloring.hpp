@@ -1,16 +1,22 @@
 #pragma once
 // The slabs of the colored pair sweep (pair_forces_colored.hpp) grouped into colors: slabs of one
 // color are at least three apart, so that their threads never write the same particle.
+#include <memory>
 #include <vector>
 
+#include "kdem/sweep_schedule.hpp"
 #include "kdem/types.hpp"
 
 namespace kdem {
 
 // Slabs grouped by color; color c holds slabs[offsets[c] .. offsets[c+1]).
+// On a host backend the sweep's schedule (sweep_schedule.hpp) is kept with the coloring, from one
+// sweep to the next; copies of a coloring share it, so that one sweeps at a time.
 struct SlabColoring {
   std::vector<int> offsets;
   IntView slabs;
+  bool periodic = false;  // the slab axis: slab 0 lies beside the last
+  std::shared_ptr<SweepSchedule> schedule = std::make_shared<SweepSchedule>();
   int colors() const { return static_cast<int>(offsets.size()) - 1; }
 };
 
@@ -81,6 +87,7 @@ inline SlabColoring color_slabs(int nslabs, bool periodic) {
     groups[color[s]].push_back(s);
   }
   SlabColoring c;
+  c.periodic = periodic;
   std::vector<int> host_slabs;
   c.offsets.push_back(0);
   for (const auto& g : groups) {

@@ -337,7 +337,7 @@ template <bool Rotation, bool WallFriction>
 double Simulation::sweep_then_seam(bool with_walls, int nwalls, ForceStart start, const ContactList* contacts) {
 #if KDEM_CPU_LANES
   const ChunkBlocks& blocks = seam_blocks_.get(p_.n, KickChunk<Rotation>::kSize, with_walls, wall_candidates_,
-                                                wall_candidates_version_);
+                                                wall_candidates_version_, seam_blocks);
   const SeamBlocks<Rotation, WallFriction> seam(p_, with_walls, walls_, nwalls, wall_candidates_, wall_history_, s_.dt,
                                                 displacement_refs(), reset_in_first_half(), s_.gravity, blocks);
   if constexpr (Rotation) {  // particle friction turns them: without rotation there is none
