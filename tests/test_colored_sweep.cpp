@@ -98,9 +98,7 @@ struct StampingPass {
   IntView visits, began;
   Kokkos::View<int, MemSpace> clock;
   int blocks, shift;
-  bool steals;
   KOKKOS_INLINE_FUNCTION int count() const { return blocks; }
-  KOKKOS_INLINE_FUNCTION bool steal() const { return steals; }
   KOKKOS_INLINE_FUNCTION double operator()(int b, double running_max) const {
     Kokkos::atomic_add(&visits(b), 1);
     began(b) = Kokkos::atomic_fetch_add(&clock(), 1);
@@ -115,19 +113,20 @@ TEST_CASE("the pass after the colors runs every block once, after every slab, an
           "[neighbor]") {
   for (int nslabs : {1, 5, 13, 40})
     for (int blocks : {0, 1, 3, 37})
-      for (int shift : {0, blocks / 2})  // the largest from the last block, or from the middle
-        for (bool steals : {true, false}) {  // blocks handed between threads or not
-          INFO(nslabs << " slabs, " << blocks << " blocks, the largest from block " << blocks - 1 - shift
-                      << (steals ? ", stealing" : ", each thread its own share"));
-          std::vector<int> sizes(nslabs);
-          for (int s = 0; s < nslabs; ++s) sizes[s] = 1 + (3 * s) % 4;
-          const CellList cells = slabs_of_sizes(sizes);
-          const SlabColoring coloring = color_slabs(nslabs, true);
+      for (int shift : {0, blocks / 2}) {  // the largest from the last block, or from the middle
+        std::vector<int> sizes(nslabs);
+        for (int s = 0; s < nslabs; ++s) sizes[s] = 1 + (3 * s) % 4;
+        const CellList cells = slabs_of_sizes(sizes);
+        const SlabColoring coloring = color_slabs(nslabs, true);
+        // Sweeps enough for the schedule to measure and cut the pass's runs again.
+        for (int sweep = 0; sweep < 2 * SweepSchedule::kMeasureEvery + 2; ++sweep) {
+          INFO(nslabs << " slabs, " << blocks << " blocks, the largest from block " << blocks - 1 - shift << ", sweep "
+                      << sweep);
           Kokkos::View<int, MemSpace> clock("clock");
           auto start = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cells.cell_start);
           IntView slab_end("slab_end", start(nslabs));  // the clock when each slab ended, at its first particle
           Kokkos::View<double*, MemSpace> sink("sink", nslabs);
-          const StampingPass pass{IntView("visits", blocks), IntView("began", blocks), clock, blocks, shift, steals};
+          const StampingPass pass{IntView("visits", blocks), IntView("began", blocks), clock, blocks, shift};
           const double result = for_each_slab_by_color_then("test", cells, coloring, KOKKOS_LAMBDA(int begin, int end) {
             double w = 1.0;
             for (int k = 0; k < (end - begin) * 20000; ++k) w = w * 0.999999 + 1e-9;
@@ -146,6 +145,7 @@ TEST_CASE("the pass after the colors runs every block once, after every slab, an
             REQUIRE(began(b) > last_slab);
           }
         }
+      }
 }
 
 TEST_CASE("the colors' barrier spins long, and yields soon only with more threads than CPUs", "[neighbor]") {

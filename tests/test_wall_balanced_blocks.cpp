@@ -67,28 +67,3 @@ TEST_CASE("wall passes: without walls the blocks hold equal particle counts", "[
   check_blocks(5000, 32, false, stale);
   check_blocks(20, 32, false, {});  // fewer chunks than threads: empty blocks are fine
 }
-
-// The memo must cut again whenever what the cut depends on changed, and only then return the old cut.
-TEST_CASE("wall passes: the memo of the blocks cuts again when the particles or candidates change", "[walls]") {
-  auto same = [](const ChunkBlocks& a, const ChunkBlocks& b) {
-    if (a.count != b.count || a.one_chunk_each != b.one_chunk_each) return false;
-    for (int k = 0; k < a.count; ++k)
-      if (a.begin(k) != b.begin(k) || a.end(k) != b.end(k)) return false;
-    return true;
-  };
-  std::vector<int> floor, top;
-  for (int i = 0; i < 700; ++i) floor.push_back(i), top.push_back(2999 - 699 + i);
-  const WallCandidates at_floor = candidates_of(floor), at_top = candidates_of(top);
-  ChunkBlocksMemo memo;
-  CHECK(same(memo.get(3000, 32, true, at_floor, 1), wall_balanced_blocks(3000, 32, true, at_floor)));
-  // A new version of the candidates: cut for them, not the old ones.
-  CHECK(same(memo.get(3000, 32, true, at_top, 2), wall_balanced_blocks(3000, 32, true, at_top)));
-  // The same version is taken for the same candidates (the owner advances it at each refresh).
-  CHECK(same(memo.get(3000, 32, true, at_top, 2), wall_balanced_blocks(3000, 32, true, at_top)));
-  // Fewer particles, another chunk size, walls off: each cuts again.
-  CHECK(same(memo.get(2500, 32, true, at_floor, 2), wall_balanced_blocks(2500, 32, true, at_floor)));
-  CHECK(same(memo.get(2500, 16, true, at_floor, 2), wall_balanced_blocks(2500, 16, true, at_floor)));
-  CHECK(same(memo.get(2500, 16, false, at_floor, 2), wall_balanced_blocks(2500, 16, false, at_floor)));
-  if (!wall_balanced_blocks(3000, 32, true, at_floor).one_chunk_each)  // on a GPU every cut is the same
-    CHECK(!same(wall_balanced_blocks(3000, 32, true, at_floor), wall_balanced_blocks(3000, 32, true, at_top)));
-}

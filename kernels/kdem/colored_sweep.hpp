@@ -7,11 +7,13 @@
 // On a host backend all colors run in one parallel region: one team of all the host threads. On the
 // 2-core development machine three empty dynamic regions (a RangePolicy each) cost 11-12 us, one
 // team region with three colors about 4 us; at 3,000 particles (the CPU hopper) a step's sweep
-// takes 50-100 us (docs/performance.md). In scenes of fewer than kStealMinParticles particles each
-// thread keeps a domain of slabs, cut by measured cost, with no barrier between the colors
-// (TeamOfDomains, sweep_schedule.hpp); in larger ones the slabs of a color are shared out anew at
-// each color, with a team barrier between colors (TeamOfColors). On a device backend, and where the
-// host has more threads than one team may hold, each color is a parallel region of its own.
+// takes 50-100 us (docs/performance.md). Each thread keeps a domain of slabs, cut by measured cost,
+// with no barrier between the colors (TeamOfDomains, sweep_schedule.hpp). Before, each color's slabs
+// were shared out anew, with a team barrier between colors and a thread done early taking the
+// others' last slabs, whose lines then came from the other core: a CPU hopper step took 94.5 us
+// against 79.0 us so, and 10 steps of the 60k bed 1-6 % longer (docs/performance.md). On a device
+// backend, and where the host has more threads than one team may hold, each color is a parallel
+// region of its own.
 #include <atomic>
 #include <thread>
 #include <type_traits>
@@ -24,8 +26,9 @@ namespace kdem {
 
 namespace colored_sweep_detail {
 
-// The team's barrier between colors. Kokkos's team_barrier yields after a few spins and then
-// sleeps; with another process busy on one of the cores, a thread that gave its core away likely came back
+// The team's barrier before the pass after the colors (it was the barrier between the colors, of
+// which the measurements below speak; the waits at a domain's edge spin alike). Kokkos's
+// team_barrier yields after a few spins and then sleeps; with another process busy on one of the cores, a thread that gave its core away likely came back
 // a scheduler tick later, and 10 steps of the 3,000-particle bed took 14 times as long as with a
 // region per color. This one spins (as libgomp's barrier at the end of a region does) and yields
 // only after 2^16 spins (not timed). With more threads than the machine has CPUs, though, a
@@ -69,119 +72,6 @@ struct SpinBarrier {
 struct NoPassAfter {
   KOKKOS_INLINE_FUNCTION int count() const { return 0; }
   KOKKOS_INLINE_FUNCTION double operator()(int, double running_max) const { return running_max; }
-  KOKKOS_INLINE_FUNCTION bool steal() const { return false; }
-};
-
-// The colors of `coloring` in one team of host threads (see above). Within a color each thread
-// first takes the slabs of its own share (a run of the color's slabs, in order, holding about
-// 1/threads of its particles) from the front, then those still left in the others' shares from the
-// back. So a thread sweeps the same slabs step after step, which keeps their particles in its
-// core's cache, and the seam's pass (integrate_joined.hpp), which also cuts the particles in order,
-// finds them there. Handed out from one counter instead, the slabs moved between the cores from
-// step to step: 10 steps of a settled 3,000-particle bed took 1.4 times as long (docs/performance.md).
-template <class SlabSweep, class PassAfter>
-struct TeamOfColors {
-  using Policy = Kokkos::TeamPolicy<ExecSpace>;
-  using Member = typename Policy::member_type;
-  // Per color and thread, the slabs [lo, hi) of its share not yet taken, as hi << 32 | lo, in a
-  // cache line of its own (kStride words).
-  using Range = unsigned long long;
-  using Ranges = Kokkos::View<Range*, typename ExecSpace::scratch_memory_space, Kokkos::MemoryUnmanaged>;
-  static constexpr int kStride = 8;
-  static constexpr int kMaxThreads = 64;  // the caller keeps `maxima` on its stack
-
-  IntView cell_start, slabs;
-  const int* offsets;  // coloring.offsets: host memory, read by host threads only
-  int colors, per_slab;
-  SlabSweep sweep;
-  PassAfter after;
-  double* maxima;  // each thread's largest result of `after`, kStride apart (host memory)
-  SpinBarrier* barrier;
-
-  // The shares of the colors and of the pass after them.
-  static size_t scratch_bytes(int colors, int threads) {
-    return Ranges::shmem_size(static_cast<size_t>(colors + 1) * threads * kStride);
-  }
-
-  KOKKOS_INLINE_FUNCTION static Range pack(int lo, int hi) {
-    return (static_cast<Range>(static_cast<unsigned>(hi)) << 32) | static_cast<unsigned>(lo);
-  }
-  KOKKOS_INLINE_FUNCTION static int lo_of(Range r) { return static_cast<int>(r & 0xffffffffull); }
-  KOKKOS_INLINE_FUNCTION static int hi_of(Range r) { return static_cast<int>(r >> 32); }
-
-  // Takes the first (front) or last slab left in *range; -1 when none is.
-  KOKKOS_INLINE_FUNCTION static int take(Range* range, bool front) {
-    Range old = Kokkos::atomic_fetch_add(range, Range(0));
-    for (;;) {
-      const int lo = lo_of(old), hi = hi_of(old);
-      if (lo >= hi) return -1;
-      const Range want = front ? pack(lo + 1, hi) : pack(lo, hi - 1);
-      const Range seen = Kokkos::atomic_compare_exchange(range, old, want);
-      if (seen == old) return front ? lo : hi - 1;
-      old = seen;
-    }
-  }
-
-  long particles_of(int q) const {
-    const int slab = slabs(q);
-    return cell_start((slab + 1) * per_slab) - cell_start(slab * per_slab);
-  }
-
-  // Thread t's share of color c: a run of its slabs holding about 1/threads of its particles (the
-  // run's first slab is the first whose particles before it reach t/threads of the color's).
-  Range share(int c, int t, int threads) const {
-    long total = 0;
-    for (int q = offsets[c]; q < offsets[c + 1]; ++q) total += particles_of(q);
-    int lo = offsets[c + 1], hi = offsets[c + 1];
-    long before = 0;
-    for (int q = offsets[c]; q < offsets[c + 1]; ++q) {
-      if (lo == offsets[c + 1] && before * threads >= t * total) lo = q;
-      if (before * threads >= (t + 1) * total) {
-        hi = q;
-        break;
-      }
-      before += particles_of(q);
-    }
-    if (t == threads - 1) hi = offsets[c + 1];
-    if (hi < lo) hi = lo;
-    return pack(lo, hi);
-  }
-
-  // Thread t's share of the pass after the colors: a run of about 1/threads of its items.
-  static Range share_of_pass(int count, int t, int threads) {
-    const long lo = static_cast<long>(count) * t / threads, hi = static_cast<long>(count) * (t + 1) / threads;
-    return pack(static_cast<int>(lo), static_cast<int>(hi));
-  }
-
-  void operator()(const Member& m) const {
-    const int t = m.team_rank(), threads = m.team_size();
-    Ranges ranges(m.team_scratch(0), static_cast<size_t>(colors + 1) * threads * kStride);
-    auto range = [&](int c, int u) { return &ranges((c * threads + u) * kStride); };
-    for (int c = 0; c < colors; ++c) *range(c, t) = share(c, t, threads);  // each thread writes its own
-    const int pass_items = after.count();
-    *range(colors, t) = share_of_pass(pass_items, t, threads);
-    barrier->wait();
-    for (int c = 0; c < colors; ++c) {
-      if (c > 0) barrier->wait();  // color c - 1 is swept and its writes are seen
-      for (int k = 0; k < threads; ++k) {
-        Range* r = range(c, (t + k) % threads);
-        for (int q = take(r, k == 0); q >= 0; q = take(r, k == 0)) {
-          const int slab = slabs(q);
-          sweep(cell_start(slab * per_slab), cell_start((slab + 1) * per_slab));
-        }
-      }
-    }
-    if (pass_items == 0) return;
-    barrier->wait();  // every slab is swept
-    double running_max = 0.0;
-    // Its own share, then (where `after` allows it) what is left of the others'.
-    const int shares = after.steal() ? threads : 1;
-    for (int k = 0; k < shares; ++k) {
-      Range* r = range(colors, (t + k) % threads);
-      for (int b = take(r, k == 0); b >= 0; b = take(r, k == 0)) running_max = after(b, running_max);
-    }
-    maxima[t * kStride] = running_max;
-  }
 };
 
 // The colors of `coloring` in one team of host threads, each on a domain of consecutive slabs that
@@ -195,6 +85,7 @@ struct TeamOfDomains {
   using Policy = Kokkos::TeamPolicy<ExecSpace>;
   using Member = typename Policy::member_type;
   static constexpr int kStride = SweepSchedule::kStride;
+  static constexpr int kMaxThreads = 64;  // the caller keeps `maxima` on its stack
 
   const int* cell_start;  // host memory, as all of the below
   int per_slab;
@@ -267,21 +158,20 @@ double for_each_slab_by_color_then(const char* label, const CellList& cells, con
   auto slabs = coloring.slabs;
   const int per_slab = cells.grid.cells_per_slab();
   if constexpr (std::is_same<ExecSpace, Kokkos::DefaultHostExecutionSpace>::value) {
-    if (!after.steal() && static_cast<int>(cells.sorted.extent(0)) < kStealMinParticles) {
-      using Team = colored_sweep_detail::TeamOfDomains<SlabSweep, PassAfter>;
-      const int threads = static_cast<int>(ExecSpace().concurrency());
-      SweepSchedule& schedule = *coloring.schedule;
-      const int* slabs_h = slabs.data();  // host memory
+    using Team = colored_sweep_detail::TeamOfDomains<SlabSweep, PassAfter>;
+    const int threads = static_cast<int>(ExecSpace().concurrency());
+    const typename Team::Policy probe(1, 1);
+    SweepSchedule& schedule = *coloring.schedule;
+    const int* slabs_h = slabs.data();  // host memory
+    if (threads <= Team::kMaxThreads) {
       schedule.prepare(cell_start.data(), per_slab, coloring.offsets, slabs_h, coloring.periodic, threads,
                        after.count());
-      double maxima[Team::kStride * colored_sweep_detail::TeamOfColors<SlabSweep, PassAfter>::kMaxThreads];
+      double maxima[Team::kStride * Team::kMaxThreads];
       colored_sweep_detail::SpinBarrier barrier;
       barrier.set_threads(threads);
-      const Team team{cell_start.data(), per_slab,       &schedule, schedule.plan.data(), schedule.first.data(),
-                      schedule.boundary.data(), sweep, after,     maxima,     &barrier,  schedule.measuring()};
-      const typename Team::Policy probe(1, 1);
-      if (threads <= colored_sweep_detail::TeamOfColors<SlabSweep, PassAfter>::kMaxThreads &&
-          threads <= probe.team_size_max(team, Kokkos::ParallelForTag())) {
+      const Team team{cell_start.data(), per_slab, &schedule, schedule.plan.data(), schedule.first.data(),
+                      schedule.boundary.data(), sweep, after, maxima, &barrier, schedule.measuring()};
+      if (threads <= probe.team_size_max(team, Kokkos::ParallelForTag())) {
         Kokkos::parallel_for(label, typename Team::Policy(1, threads), team);
         schedule.finish(coloring.offsets, slabs_h);
         double result = 0.0;
@@ -291,26 +181,6 @@ double for_each_slab_by_color_then(const char* label, const CellList& cells, con
         }
         return result;
       }
-    }
-    using Team = colored_sweep_detail::TeamOfColors<SlabSweep, PassAfter>;
-    double maxima[Team::kMaxThreads * Team::kStride];
-    const int colors = coloring.colors() > 0 ? coloring.colors() : 0;  // none before the first build
-    const int threads = static_cast<int>(ExecSpace().concurrency());
-    colored_sweep_detail::SpinBarrier barrier;
-    barrier.set_threads(threads);
-    const Team team{cell_start, slabs, coloring.offsets.data(), colors, per_slab, sweep, after, maxima, &barrier};
-    const typename Team::Policy probe(1, 1);
-    const size_t scratch = Team::scratch_bytes(colors, threads);
-    if (threads <= Team::kMaxThreads && threads <= probe.team_size_max(team, Kokkos::ParallelForTag()) &&
-        scratch <= static_cast<size_t>(Team::Policy::scratch_size_max(0))) {
-      Kokkos::parallel_for(label, typename Team::Policy(1, threads).set_scratch_size(0, Kokkos::PerTeam(scratch)),
-                           team);
-      double result = 0.0;
-      for (int t = 0; t < threads && after.count() > 0; ++t) {
-        const double m = maxima[t * Team::kStride];
-        result = m > result ? m : result;
-      }
-      return result;
     }
   }
   for (int color = 0; color < coloring.colors(); ++color) {

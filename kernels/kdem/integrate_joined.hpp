@@ -7,30 +7,17 @@
 // which both kicks share. Simulation::run uses it between the steps of a run, where nothing looks
 // at the velocities of the completed step.
 #include "kdem/integrate.hpp"
-#include "kdem/sweep_schedule.hpp"
-#include "kdem/wall_balanced_blocks.hpp"
 #include "kdem/walls.hpp"
 
 namespace kdem {
 
-
-// The seam's blocks: in scenes where they stay with their thread (SeamBlocks::steal), one chunk
-// each, which the colored sweep's schedule cuts into a run per thread by measured cost
-// (sweep_schedule.hpp); in larger ones, those of wall_balanced_blocks, handed between threads.
-inline ChunkBlocks seam_blocks(int n, int chunk_size, bool with_walls, const WallCandidates& candidates) {
-  if (n >= kStealMinParticles) return wall_balanced_blocks(n, chunk_size, with_walls, candidates);
-  ChunkBlocks blocks;
-  blocks.count = (n + chunk_size - 1) / chunk_size;
-  blocks.one_chunk_each = true;
-  return blocks;
-}
-
-// The seam cut into blocks of particles (wall_balanced_blocks): block b's particles are taken
-// through the seam by operator()(b, running_max), which returns the larger of running_max and
-// their squared displacements since x_ref after the drift of step n+1. Without walls (with_walls
-// false) the candidates are never read; with reset_forces, f restarts at m g and (with Rotation) the
-// torque at zero, as in initial_integrate<Rotation, true>. The blocks may run in any order and on
-// any thread (the pair sweep's region runs them after its last color: colored_sweep.hpp).
+// The seam in blocks of one chunk of particles (KickChunk: 32 on a CPU, one on a GPU): block b's
+// particles are taken through the seam by operator()(b, running_max), which returns the larger of
+// running_max and their squared displacements since x_ref after the drift of step n+1. Without walls
+// (with_walls false) the candidates are never read; with reset_forces, f restarts at m g and (with
+// Rotation) the torque at zero, as in initial_integrate<Rotation, true>. The blocks may run in any
+// order and on any thread: the pair sweep's region runs them after its last color, each thread a run
+// of consecutive blocks cut by measured time (colored_sweep.hpp, sweep_schedule.hpp).
 template <bool Rotation, bool WallFriction>
 struct SeamBlocks {
   static_assert(Rotation || !WallFriction, "wall friction turns the particles: rotation is integrated");
@@ -40,18 +27,11 @@ struct SeamBlocks {
   IntView near_walls;
   int n;
   bool with_walls, reset_forces;
-  ChunkBlocks blocks;
+  int chunks;
 
   SeamBlocks(const Particles& p, bool with_walls_, const WallView& walls, int nwalls, const WallCandidates& candidates,
              const HistoryView& wall_history, double dt, const DisplacementRefs& x_ref, bool reset_forces_,
              const Vec3& gravity)
-      : SeamBlocks(p, with_walls_, walls, nwalls, candidates, wall_history, dt, x_ref, reset_forces_, gravity,
-                   seam_blocks(p.n, KickChunk<Rotation>::kSize, with_walls_, candidates)) {}
-
-  // With the blocks cut already (seam_blocks with KickChunk<Rotation>::kSize, as above).
-  SeamBlocks(const Particles& p, bool with_walls_, const WallView& walls, int nwalls, const WallCandidates& candidates,
-             const HistoryView& wall_history, double dt, const DisplacementRefs& x_ref, bool reset_forces_,
-             const Vec3& gravity, const ChunkBlocks& blocks_)
       : wall_sum(p, walls, nwalls, wall_history, dt, true),
         kick(p, dt),
         drift(p, dt, x_ref, gravity),
@@ -59,24 +39,14 @@ struct SeamBlocks {
         n(p.n),
         with_walls(with_walls_),
         reset_forces(reset_forces_),
-        blocks(blocks_) {}
+        chunks(KickChunk<Rotation>::count(p.n)) {}
 
-  KOKKOS_INLINE_FUNCTION int count() const { return blocks.count; }
-
-  // Whether a thread done with its own blocks in the sweep's region (colored_sweep.hpp) takes what
-  // is left of another's. A block taken so moves its particles' lines to the other core, and back
-  // for the next sweep: on this project's VM a line takes about 200 ns from one core to the other
-  // (a ping-pong between the two, 400 ns the round trip). Where the particles fit in the cores'
-  // caches that costs more than the wait it saves: a CPU hopper replica ran 2-3 % faster without
-  // (42.1-42.3 s against 43.2-43.7 s, alternating), and 10 steps of the 3k bed 10-35 % (a noisy
-  // hour), while the 60k bed ran slower in 2 of 3 rounds (docs/performance.md). The threshold lies
-  // between the cases measured; it is not a located crossover.
-  KOKKOS_INLINE_FUNCTION bool steal() const { return n >= kStealMinParticles; }
+  KOKKOS_INLINE_FUNCTION int count() const { return chunks; }
 
   KOKKOS_INLINE_FUNCTION double operator()(int b, double running_max) const {
     double block_max = running_max;  // in a local, as in initial_integrate
-    for (int c = blocks.begin(b); c < blocks.end(b); ++c) {
-      const KickChunk<Rotation> chunk(kick, c, n);  // factors of mass and radius only: shared by both kicks
+    {
+      const KickChunk<Rotation> chunk(kick, b, n);  // factors of mass and radius only: shared by both kicks
 #if KDEM_CPU_LANES
       block_max = seam_flat(chunk, block_max);
 #else

@@ -21,11 +21,6 @@
 
 namespace kdem {
 
-// The fewest particles for which the colored sweep hands slabs between threads within each color,
-// and the seam its blocks (TeamOfColors, colored_sweep.hpp; SeamBlocks::steal); in smaller scenes
-// each thread keeps its domain and its run of the seam (TeamOfDomains, this schedule).
-constexpr int kStealMinParticles = 20000;
-
 // A cheap clock for the schedule's measurements (units differ between machines; only ratios are
 // used): the time-stamp counter on x86, 14 ns a read on the development VM against 32 ns for
 // steady_clock.

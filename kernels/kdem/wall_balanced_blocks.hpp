@@ -81,28 +81,4 @@ inline ChunkBlocks wall_balanced_blocks(int n, int chunk_size, bool with_walls, 
   return blocks;
 }
 
-// The blocks of the last cut, cut again only where the particle count, the chunk size, whether walls
-// count or the candidates (their version, which the owner advances at each refresh) changed. Cut at
-// every step of a CPU hopper replica, the binary searches took 0.5 % of its samples, on the thread
-// that runs the step's serial parts while the others wait. `cut` is wall_balanced_blocks or a
-// function of the same arguments.
-struct ChunkBlocksMemo {
-  int n = -1, chunk_size = -1;
-  bool with_walls = false;
-  long candidates_version = -1;
-  ChunkBlocks blocks;
-
-  template <class Cut = decltype(wall_balanced_blocks)>
-  const ChunkBlocks& get(int n_, int chunk_size_, bool with_walls_, const WallCandidates& candidates, long version,
-                         const Cut& cut = wall_balanced_blocks) {
-    const bool same = n_ == n && chunk_size_ == chunk_size && with_walls_ == with_walls &&
-                      (!with_walls_ || version == candidates_version);
-    if (!same) {
-      blocks = cut(n_, chunk_size_, with_walls_, candidates);
-      n = n_, chunk_size = chunk_size_, with_walls = with_walls_, candidates_version = version;
-    }
-    return blocks;
-  }
-};
-
 }  // namespace kdem

@@ -180,7 +180,6 @@ int Simulation::refresh_wall_candidates() {
   if (wall_candidates_stale_) {
     find_wall_candidates(p_, walls_, nw, s_.skin, wall_candidates_);
     wall_candidates_stale_ = false;
-    ++wall_candidates_version_;
   }
   return nw;
 }
@@ -336,10 +335,8 @@ double Simulation::forces_and_seam(double max_disp_sq) {
 template <bool Rotation, bool WallFriction>
 double Simulation::sweep_then_seam(bool with_walls, int nwalls, ForceStart start, const ContactList* contacts) {
 #if KDEM_CPU_LANES
-  const ChunkBlocks& blocks = seam_blocks_.get(p_.n, KickChunk<Rotation>::kSize, with_walls, wall_candidates_,
-                                                wall_candidates_version_, seam_blocks);
   const SeamBlocks<Rotation, WallFriction> seam(p_, with_walls, walls_, nwalls, wall_candidates_, wall_history_, s_.dt,
-                                                displacement_refs(), reset_in_first_half(), s_.gravity, blocks);
+                                                displacement_refs(), reset_in_first_half(), s_.gravity);
   if constexpr (Rotation) {  // particle friction turns them: without rotation there is none
     if (friction_)
       return compute_pair_forces_colored_batched_then<true>(p_, s_.box, list_, cells_, coloring_, s_.contact, s_.gravity,

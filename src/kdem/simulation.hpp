@@ -18,7 +18,6 @@
 #include "kdem/neighbor_list.hpp"
 #include "kdem/pair_forces_colored.hpp"
 #include "kdem/particles.hpp"
-#include "kdem/wall_balanced_blocks.hpp"
 #include "kdem/walls.hpp"
 
 namespace kdem {
@@ -184,8 +183,6 @@ class Simulation {
   HistoryView wall_history_;
   WallCandidates wall_candidates_;
   bool wall_candidates_stale_ = true;
-  long wall_candidates_version_ = 0;  // advanced at each refresh of wall_candidates_
-  ChunkBlocksMemo seam_blocks_;       // the seam's blocks (sweep_then_seam)
   NeighborList list_;
   CellList cells_;
   SlabColoring coloring_;
