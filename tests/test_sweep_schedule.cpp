@@ -94,3 +94,29 @@ TEST_CASE("sweep schedule: every slab of every color once, on its domain's threa
         for (int t = 0; t < threads; ++t) CHECK(schedule.runs.begin(t) <= schedule.runs.end(t));
       }
 }
+
+// A thread taken off its CPU in mid-slab (a VM's host does that for a millisecond or more) makes one
+// slab's measurement hundreds of times its cost; the cut must not hand that thread nothing else.
+TEST_CASE("sweep schedule: one slab measured far too long moves the domains little", "[schedule]") {
+  const int nslabs = 40;
+  const SlabColoring coloring = color_slabs(nslabs, true);
+  auto order = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), coloring.slabs);
+  std::vector<int> cell_start(nslabs + 1);
+  for (int s = 0; s <= nslabs; ++s) cell_start[s] = 10 * s;
+  SweepSchedule schedule;
+  auto sweep_with = [&](double spike) {
+    for (int k = 0; k < SweepSchedule::kMeasureEvery; ++k) {
+      schedule.prepare(cell_start.data(), 1, coloring.offsets, order.data(), true, 2, 0);
+      for (int s = 0; s < nslabs; ++s) schedule.slab_ticks[s] = s == 5 ? spike : 100.0;
+      schedule.finish(coloring.offsets, order.data());
+    }
+  };
+  for (int k = 0; k < 4; ++k) sweep_with(100.0);  // even costs: the cut at the middle
+  REQUIRE(schedule.domains.bounds[1] == 20);
+  sweep_with(100.0 * 1000);  // slab 5: a millisecond where it takes a microsecond
+  // Counted as at most twice its cost, the spike moves the cut by a slab at most, not to slab 6.
+  CHECK(schedule.domains.bounds[1] >= 19);
+  for (int k = 0; k < 4; ++k) sweep_with(100.0);
+  CHECK(schedule.domains.bounds[1] >= 19);
+  CHECK(schedule.domains.bounds[1] <= 21);
+}

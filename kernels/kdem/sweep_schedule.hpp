@@ -41,6 +41,12 @@ struct SweepSchedule {
   static constexpr double kMoveMargin = 0.02;
   // Weight of the newest measurement in the smoothed costs.
   static constexpr double kSmoothing = 0.5;
+  // A measurement counts as at most this many times the larger of the smoothed cost and the mean
+  // one: a thread that the VM's host takes off its CPU for a millisecond in mid-slab would otherwise
+  // make that slab look hundreds of times its cost, and the cut would hand the thread nothing else
+  // for dozens of steps. A cost that really grows (particles flowing into an empty slab) is still
+  // followed, a doubling per measurement at least.
+  static constexpr double kMaxRise = 2.0;
   static constexpr int kStride = 8;  // doubles between two threads' entries: a cache line each
 
   // A thread's progress through the colors, in a cache line of its own.
@@ -74,6 +80,7 @@ struct SweepSchedule {
   ContiguousShares runs;           // over the items of the pass after the colors
   std::vector<double> item_ticks;  // per item, the smoothed ticks of its thread's run per item
   std::vector<double> run_ticks;   // a measured sweep's, per thread (kStride apart)
+  bool run_costs_measured = false;
   std::unique_ptr<Progress[]> progress;
 
   bool measuring() const { return sweeps % kMeasureEvery == 0; }
@@ -101,6 +108,7 @@ struct SweepSchedule {
     }
     if (runs.threads() != threads) {
       item_ticks.assign(items, 1.0);
+      run_costs_measured = false;
       runs.cut(item_ticks.data(), items, threads);
     } else if (runs.items() != items) {
       // Particles came or went (a hopper's outlet): the runs and the costs scaled to the new count,
@@ -124,20 +132,35 @@ struct SweepSchedule {
     const bool measured = measuring();
     ++sweeps;
     if (!measured) return;
+    const double slab_mean = mean(slab_cost);
     for (int s = 0; s < nslabs; ++s)
-      slab_cost[s] = slab_costs_measured ? slab_cost[s] + kSmoothing * (slab_ticks[s] - slab_cost[s]) : slab_ticks[s];
+      slab_cost[s] = slab_costs_measured ? smoothed(slab_cost[s], slab_ticks[s], slab_mean) : slab_ticks[s];
     slab_costs_measured = true;
     if (domains.rebalance(slab_cost.data(), kMoveMargin)) plan_domains(offsets, color_slabs);
     const int items = runs.items();
     if (items == 0) return;
     // A run's items share its measured ticks evenly; an empty run's thread keeps its last estimate.
+    const double item_mean = mean(item_ticks);
     for (int t = 0; t < threads; ++t) {
       const int b = runs.begin(t), e = runs.end(t);
       if (e <= b) continue;
       const double per_item = run_ticks[t * kStride] / (e - b);
-      for (int i = b; i < e; ++i) item_ticks[i] = item_ticks[i] + kSmoothing * (per_item - item_ticks[i]);
+      for (int i = b; i < e; ++i) item_ticks[i] = run_costs_measured ? smoothed(item_ticks[i], per_item, item_mean) : per_item;
     }
+    run_costs_measured = true;
     runs.rebalance(item_ticks.data(), kMoveMargin);
+  }
+
+  // The smoothed cost after a measurement, capped (kMaxRise) against the cost so far and the mean.
+  static double smoothed(double cost, double measured, double mean_cost) {
+    const double cap = kMaxRise * (cost > mean_cost ? cost : mean_cost);
+    return cost + kSmoothing * ((measured < cap ? measured : cap) - cost);
+  }
+
+  static double mean(const std::vector<double>& v) {
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
   }
 
   // Whether slab s (of thread t) lies within two slabs of another thread's.
