@@ -163,3 +163,14 @@ TEST_CASE("the colors' barrier spins long, and yields soon only with more thread
   barrier.set_threads(1);
   CHECK(barrier.spins_before_yield == (1L << 16));
 }
+
+TEST_CASE("the colored schedule with no slabs yet (before the first neighbour build) sweeps nothing", "[neighbor]") {
+  const CellList cells = slabs_of_sizes({});
+  const SlabColoring none;  // as a Simulation holds before its first build
+  Kokkos::View<int, MemSpace> calls("calls");
+  for (int sweep = 0; sweep < 2; ++sweep)
+    for_each_slab_by_color("test", cells, none, KOKKOS_LAMBDA(int, int) { Kokkos::atomic_add(&calls(), 1); });
+  Kokkos::fence();
+  auto calls_h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), calls);
+  CHECK(calls_h() == 0);
+}

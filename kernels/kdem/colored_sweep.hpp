@@ -28,8 +28,8 @@ namespace colored_sweep_detail {
 
 // The team's barrier before the pass after the colors (it was the barrier between the colors, of
 // which the measurements below speak; the waits at a domain's edge spin alike). Kokkos's
-// team_barrier yields after a few spins and then sleeps; with another process busy on one of the cores, a thread that gave its core away likely came back
-// a scheduler tick later, and 10 steps of the 3,000-particle bed took 14 times as long as with a
+// team_barrier yields after a few spins and then sleeps; with another process busy on one of the
+// cores, a thread that gave its core away likely came back a scheduler tick later, and 10 steps of the 3,000-particle bed took 14 times as long as with a
 // region per color. This one spins (as libgomp's barrier at the end of a region does) and yields
 // only after 2^16 spins (not timed). With more threads than the machine has CPUs, though, a
 // spinning thread holds the CPU that the thread it waits for needs: there (as libgomp does too) it
@@ -90,9 +90,6 @@ struct TeamOfDomains {
   const int* cell_start;  // host memory, as all of the below
   int per_slab;
   SweepSchedule* schedule;
-  const int* plan;
-  const int* first;
-  const int* boundary;
   SlabSweep sweep;
   PassAfter after;
   double* maxima;  // each thread's largest result of `after`, kStride apart
@@ -123,6 +120,9 @@ struct TeamOfDomains {
   void operator()(const Member& m) const {
     const int t = m.team_rank();
     const int colors = schedule->colors;
+    const int* plan = schedule->plan.data();
+    const int* first = schedule->first.data();
+    const int* boundary = schedule->boundary.data();
     for (int c = 0; c < colors; ++c) {
       const int k = t * colors + c;
       for (int q = first[k]; q < boundary[k]; ++q) sweep_slab(plan[q]);
@@ -169,8 +169,7 @@ double for_each_slab_by_color_then(const char* label, const CellList& cells, con
       double maxima[Team::kStride * Team::kMaxThreads];
       colored_sweep_detail::SpinBarrier barrier;
       barrier.set_threads(threads);
-      const Team team{cell_start.data(), per_slab, &schedule, schedule.plan.data(), schedule.first.data(),
-                      schedule.boundary.data(), sweep, after, maxima, &barrier, schedule.measuring()};
+      const Team team{cell_start.data(), per_slab, &schedule, sweep, after, maxima, &barrier, schedule.measuring()};
       if (threads <= probe.team_size_max(team, Kokkos::ParallelForTag())) {
         Kokkos::parallel_for(label, typename Team::Policy(1, threads), team);
         schedule.finish(coloring.offsets, slabs_h);

@@ -90,7 +90,7 @@ struct SweepSchedule {
   // particles (until the first measurement), the runs into equal counts.
   void prepare(const int* cell_start, int per_slab_, const std::vector<int>& offsets, const int* color_slabs,
                bool periodic_, int threads_, int items) {
-    const int colors_ = static_cast<int>(offsets.size()) - 1;
+    const int colors_ = offsets.empty() ? 0 : static_cast<int>(offsets.size()) - 1;  // none before a build
     const int nslabs_ = colors_ > 0 ? offsets[colors_] : 0;
     if (threads_ != threads || nslabs_ != nslabs || colors_ != colors || periodic_ != periodic ||
         per_slab_ != per_slab) {
