@@ -61,9 +61,7 @@ struct SpinBarrier {
     }
     for (long spins = 0; generation.load(std::memory_order_acquire) == gen; ++spins) {
       if (spins > spins_before_yield) std::this_thread::yield();
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-      __builtin_ia32_pause();
-#endif
+      spin_pause();
     }
   }
 };

@@ -45,25 +45,23 @@ struct SeamBlocks {
 
   KOKKOS_INLINE_FUNCTION double operator()(int b, double running_max) const {
     double block_max = running_max;  // in a local, as in initial_integrate
-    {
-      const KickChunk<Rotation> chunk(kick, b, n);  // factors of mass and radius only: shared by both kicks
+    const KickChunk<Rotation> chunk(kick, b, n);  // factors of mass and radius only: shared by both kicks
 #if KDEM_CPU_LANES
-      block_max = seam_flat(chunk, block_max);
+    block_max = seam_flat(chunk, block_max);
 #else
-      for (int i = chunk.begin; i < chunk.end; ++i) {
-        if (with_walls) {
-          const int near = near_walls(i);
-          if (near != 0) wall_sum(i, near);
-        }
-        // The second half kick of step n, then the first of step n+1 with the same force.
-        const int k = i - chunk.begin;
-        const Vec3 vi = kick.kick_twice(i, chunk.dtfm[k], Rotation ? chunk.dtirotate[k] : 0.0);
-        const double d2 = drift.drift(i, vi);
-        if (reset_forces) drift.reset(i);
-        if (d2 > block_max) block_max = d2;
+    for (int i = chunk.begin; i < chunk.end; ++i) {
+      if (with_walls) {
+        const int near = near_walls(i);
+        if (near != 0) wall_sum(i, near);
       }
-#endif
+      // The second half kick of step n, then the first of step n+1 with the same force.
+      const int k = i - chunk.begin;
+      const Vec3 vi = kick.kick_twice(i, chunk.dtfm[k], Rotation ? chunk.dtirotate[k] : 0.0);
+      const double d2 = drift.drift(i, vi);
+      if (reset_forces) drift.reset(i);
+      if (d2 > block_max) block_max = d2;
     }
+#endif
     return block_max;
   }
 

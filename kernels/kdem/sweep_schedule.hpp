@@ -21,6 +21,14 @@
 
 namespace kdem {
 
+// A pause between two spins of a wait (SpinBarrier, SweepSchedule::Progress): on x86 it lets the
+// core's other hyperthread run and saves power; elsewhere nothing.
+inline void spin_pause() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__CUDA_ARCH__)
+  __builtin_ia32_pause();
+#endif
+}
+
 // A cheap clock for the schedule's measurements (units differ between machines; only ratios are
 // used): the time-stamp counter on x86, 14 ns a read on the development VM against 32 ns for
 // steady_clock.
@@ -33,8 +41,9 @@ inline unsigned long long schedule_ticks() {
 }
 
 struct SweepSchedule {
-  // Sweeps measure one in kMeasureEvery: a read of the clock around each slab costs about 1 % of a
-  // CPU hopper step, while the costs change slowly (the flow, the neighbour rebuilds).
+  // Sweeps measure one in kMeasureEvery: reading the clock around each slab would cost about 1 % of
+  // a CPU hopper step at every sweep (an estimate: 50 slabs, 14 ns a read, 80 us a step), while the
+  // costs change slowly (the flow, the neighbour rebuilds).
   static constexpr int kMeasureEvery = 8;
   // A cut moves where it lowers the largest share's estimated cost by more than this fraction of the
   // mean share's (contiguous_shares.hpp): a slab of the CPU hopper holds 3-5 % of a thread's sweep.
@@ -56,9 +65,7 @@ struct SweepSchedule {
     void wait_for(int colors, long spins_before_yield) const {
       for (long spins = 0; colors_done.load(std::memory_order_acquire) < colors; ++spins) {
         if (spins > spins_before_yield) std::this_thread::yield();
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__CUDA_ARCH__)
-        __builtin_ia32_pause();
-#endif
+        spin_pause();
       }
     }
   };
@@ -145,7 +152,8 @@ struct SweepSchedule {
       const int b = runs.begin(t), e = runs.end(t);
       if (e <= b) continue;
       const double per_item = run_ticks[t * kStride] / (e - b);
-      for (int i = b; i < e; ++i) item_ticks[i] = run_costs_measured ? smoothed(item_ticks[i], per_item, item_mean) : per_item;
+      for (int i = b; i < e; ++i)
+        item_ticks[i] = run_costs_measured ? smoothed(item_ticks[i], per_item, item_mean) : per_item;
     }
     run_costs_measured = true;
     runs.rebalance(item_ticks.data(), kMoveMargin);
