@@ -10,7 +10,9 @@ kdem=$1 config=$2 work=$3
 rm -rf "$work" && mkdir -p "$work"
 py=/usr/bin/python3; [ -x "$py" ] || py=python3
 
+full_start=$(date +%s%N)
 "$kdem" run "$config" --out "$work/full" --quiet --threads 2
+full_ms=$(( ($(date +%s%N) - full_start) / 1000000 ))
 "$kdem" run "$config" --out "$work/one_thread" --quiet --threads 1
 for f in hopper.h5 hopper.xmf summary.json config.resolved.toml; do
   [ -s "$work/full/$f" ] || { echo "missing $work/full/$f"; exit 1; }
@@ -134,9 +136,12 @@ PY
   grep -q '"bulk_hi": 2.5' "$work/old_range/summary.json" || { echo "--bulk was not used"; exit 1; }
 fi
 
-# Interrupted: SIGINT a second in; the run must end by itself with 130 and a valid, incomplete output.
+# Interrupted: SIGINT halfway through (by the uninterrupted run's time, at least 0.3 s: a fixed 1.5 s
+# came after the end once the study took 1.1 s); the run must end by itself with 130 and a valid,
+# incomplete output.
+interrupt_at=$(awk -v ms="$full_ms" 'BEGIN { t = ms / 2000.0; if (t < 0.3) t = 0.3; printf "%.2f", t }')
 set +e
-timeout --preserve-status -s INT -k 60 1.5 "$kdem" run "$config" --out "$work/interrupted" --quiet
+timeout --preserve-status -s INT -k 60 "$interrupt_at" "$kdem" run "$config" --out "$work/interrupted" --quiet
 rc=$?
 set -e
 [ "$rc" -eq 130 ] || { echo "interrupted run exited $rc, expected 130"; exit 1; }
@@ -152,7 +157,7 @@ except ImportError:
 with h5py.File(os.path.join(d, "hopper.h5"), "r") as f:
     assert f.attrs["complete"] == 0 and f.attrs["interrupted"] == 1
     # Which replica the signal lands in depends on the machine's speed (a faster build finished
-    # replica 0 within the 1.5 s): the replicas marked complete come first, and the one in
+    # replica 0 within 1.5 s): the replicas marked complete come first, and the one in
     # progress is marked incomplete.
     flags = [int(f["replicas"][k].attrs["complete"]) for k in sorted(f["replicas"])]
     assert 0 in flags and flags == sorted(flags, reverse=True), flags
