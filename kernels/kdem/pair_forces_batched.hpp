@@ -29,9 +29,10 @@ namespace kdem {
 // Touching pairs of consecutive rows, waiting to be evaluated, and the rows they came from.
 struct ContactBatch {
   static constexpr int kPairs = 128;  // a multiple of lanes::W
-  static constexpr int kRows = 64;
-  // Per pair: inputs of the contact law, then (in place) its outputs.
-  alignas(64) double dx[kPairs], dy[kPairs], dz[kPairs], rsq[kPairs], radsum[kPairs];
+  static constexpr int kRows = 64;  // one pass only: the two-pass apply finds rows by their owners
+  // Per pair: inputs of the contact law, then (in place) its outputs. The law's rsq is computed
+  // again from dx, dy, dz on lanes (the same expression, so the same bits) rather than stored.
+  alignas(64) double dx[kPairs], dy[kPairs], dz[kPairs], radsum[kPairs];
   alignas(64) double vx[kPairs], vy[kPairs], vz[kPairs];  // v_rel
   alignas(64) double wx[kPairs], wy[kPairs], wz[kPairs];  // w_sum
   alignas(64) double mi[kPairs], mj[kPairs];
@@ -40,7 +41,7 @@ struct ContactBatch {
   alignas(64) double lx[kPairs], ly[kPairs], lz[kPairs];  // torque lever
   int slot[kPairs], partner[kPairs], owner[kPairs];
   int pairs = 0;
-  // Per row: the owner, where its pairs end, and whether the row ends in this batch.
+  // Per row (one pass): the owner, where its pairs end, and whether the row ends in this batch.
   int row_owner[kRows], row_end[kRows];
   bool row_done[kRows];
   int rows = 0;
@@ -123,13 +124,12 @@ inline lanes::D load(const double* a, int k) {
 inline void store(double* a, int k, lanes::D v) { std::memcpy(a + k, &v, sizeof v); }
 
 // A pair's slot, partner and separation, into the batch's place k.
-inline void put_separation(ContactBatch& b, int k, int e, int j, const Vec3& del, double rsq, double radsum) {
+inline void put_separation(ContactBatch& b, int k, int e, int j, const Vec3& del, double radsum) {
   b.slot[k] = e;
   b.partner[k] = j;
   b.dx[k] = del.x;
   b.dy[k] = del.y;
   b.dz[k] = del.z;
-  b.rsq[k] = rsq;
   b.radsum[k] = radsum;
 }
 
@@ -164,7 +164,7 @@ inline void evaluate(ContactBatch& b, const HookeParams& hp, double dt, bool upd
   const int n = b.pairs;
   const int padded = (n + W - 1) / W * W;
   for (int k = n; k < padded; ++k) {
-    double* cols[] = {b.dx, b.dy, b.dz, b.rsq, b.radsum, b.vx, b.vy, b.vz, b.wx, b.wy, b.wz,
+    double* cols[] = {b.dx, b.dy, b.dz, b.radsum, b.vx, b.vy, b.vz, b.wx, b.wy, b.wz,
                       b.mi, b.mj, b.sx, b.sy, b.sz};
     for (double* c : cols) c[k] = c[n - 1];
   }
@@ -178,7 +178,7 @@ inline void evaluate(ContactBatch& b, const HookeParams& hp, double dt, bool upd
       w_sum = {load(b.wx, k), load(b.wy, k), load(b.wz, k)};
       shear = {load(b.sx, k), load(b.sy, k), load(b.sz, k)};
     }
-    const ContactForces cf = lanes::hooke_history_contact<Friction>(hp, del, load(b.rsq, k), load(b.radsum, k),
+    const ContactForces cf = lanes::hooke_history_contact<Friction>(hp, del, dot(del, del), load(b.radsum, k),
                                                                     v_rel, w_sum, meff, dt, update_history, shear);
     store(b.fx, k, cf.force.x);
     store(b.fy, k, cf.force.y);
@@ -215,12 +215,54 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
         // The sums of the row being applied; a row may span two batches.
         Vec3 fi = {0.0, 0.0, 0.0}, lever_i = {0.0, 0.0, 0.0};
         long slab_touching = 0;
+        // Two passes: the owner of the row being applied (-1: none yet), whose sums are committed
+        // once a touching pair of another owner comes, or at the slab's end.
+        int row_owner = -1;
+        auto commit_row = [&](int i, const Vec3& row_f, const Vec3& row_lever) {
+          set3(a.f, i, get3(a.f, i) + row_f);
+          if (Friction) set3(a.torque, i, get3(a.torque, i) - a.radius[i] * row_lever);
+        };
         auto flush = [&]() {
           slab_touching += b.pairs;
-          if (b.pairs > 0) {
-            if (TwoPass) gather_kinematics<Friction>(b, a);
+          if constexpr (TwoPass) {
+            // The rows are found from the owners of the touching pairs: the first pass writes no
+            // row records (three stores and a load of the row's end per slot it visits). A row's
+            // pairs come in order, so the row commits where the scalar sweep's does, with the same
+            // bits; a row without a touching pair commits nothing, where the records added zero
+            // sums (a change only to a -0.0 component, which forces and torques never hold: see
+            // the first pass). The law's rsq is no longer stored either. Alternating binaries on
+            // the untiled 60k bed, 3 rounds: the sweep 1.431-1.436 against 1.486-1.504 ms, 10
+            // steps in one run 1.686-1.689 against 1.728-1.773 ms per step (docs/performance.md).
+            if (b.pairs == 0) return;
+            gather_kinematics<Friction>(b, a);
             evaluate<Friction>(b, contact, dt, update_history);
+            Vec3 row_f = fi, row_lever = lever_i;  // in registers, as below
+            int owner = row_owner;
+            for (int k = 0; k < b.pairs; ++k) {
+              const int i = b.owner[k], j = b.partner[k];
+              if (i != owner) {
+                if (owner >= 0) commit_row(owner, row_f, row_lever);
+                row_f = {0.0, 0.0, 0.0};
+                row_lever = {0.0, 0.0, 0.0};
+                owner = i;
+              }
+              if (Friction) set3(a.history, b.slot[k], {b.sx[k], b.sy[k], b.sz[k]});
+              const Vec3 fk = {b.fx[k], b.fy[k], b.fz[k]};
+              row_f += fk;
+              set3(a.f, j, get3(a.f, j) - fk);
+              if (Friction) {
+                const Vec3 lk = {b.lx[k], b.ly[k], b.lz[k]};
+                row_lever += lk;
+                set3(a.torque, j, get3(a.torque, j) - a.radius[j] * lk);
+              }
+            }
+            fi = row_f;
+            lever_i = row_lever;
+            row_owner = owner;
+            b.pairs = 0;
+            return;
           }
+          if (b.pairs > 0) evaluate<Friction>(b, contact, dt, update_history);
           // The row's sums in locals for the loop, so that they stay in registers (through the
           // lambda's reference GCC kept them in memory, a chain of store-to-load forwards per pair).
           Vec3 row_f = fi, row_lever = lever_i;
@@ -240,8 +282,7 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
               }
             }
             if (b.row_done[r]) {
-              set3(a.f, i, get3(a.f, i) + row_f);
-              if (Friction) set3(a.torque, i, get3(a.torque, i) - a.radius[i] * row_lever);
+              commit_row(i, row_f, row_lever);
               row_f = {0.0, 0.0, 0.0};
               row_lever = {0.0, 0.0, 0.0};
             }
@@ -271,13 +312,12 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
           // two-pass sweep of the untiled 60k bed ran 2-6 % faster (in-process A/B,
           // docs/performance.md). The one-pass gather, which branches on every pair anyway, ran 2-5 %
           // slower so, and keeps its loop per particle below.
-          // The slots are visited in the order of the loop per particle, so the batches are the same,
-          // and so are the bits. A particle that owns no pair has no row here, where the loop per
-          // particle added its row's zero sums to its force and torque: that changes nothing unless a
+          // The slots are visited in the order of the loop per particle, so the touching pairs come
+          // in the same order, and the bits are the same. A particle with no touching pair has no
+          // row here (the flush finds rows from the pairs' owners), where the loop per particle
+          // added its row's zero sums to its force and torque: that changes nothing unless a
           // component is -0.0, which the gravity reset (m g: zero components +0.0) and sums of
           // contact forces never make.
-          bool row_open = false;  // the last slot was not its owner's last: the row goes on
-          int open_owner = -1;
           for (int s = begin; s < end;) {
             int run_end = s + 1;
             while (run_end < end && a.sorted[run_end] == a.sorted[run_end - 1] + 1) ++run_end;
@@ -285,12 +325,7 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
             const int e_end = a.owned_offset[a.sorted[run_end - 1] + 1];
             s = run_end;
             for (int e = e_begin; e < e_end; ++e) {
-              // Room for this pair and its row's record, plus the record of a row that goes on in the
-              // next batch.
-              if (b.pairs == ContactBatch::kPairs || b.rows >= ContactBatch::kRows - 1) {
-                if (row_open) close_row(open_owner, false);  // full in mid-row: the row goes on in the next batch
-                flush();
-              }
+              if (b.pairs == ContactBatch::kPairs) flush();  // full: a row may go on in the next batch
               const int i = a.owner[e];
               const int j = a.pairs[2 * e];
               // The position and radius of the partner kPartnerLookahead slots on, which this pass
@@ -322,9 +357,9 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
               // Written whether or not the pair touches; kept (the batch advanced) only if it does.
               const int h = a.entry != nullptr ? a.entry[e] : e;  // the pair's history
               const int k = b.pairs;
-              put_separation(b, k, h, j, del, rsq, radsum);
+              b.slot[k] = h;
+              b.partner[k] = j;
               b.owner[k] = i;
-              const bool touching = !(rsq >= radsum * radsum);  // as the one-pass test: NaN counts as touching
               if (Friction) {
                 // The pair's history moves into the batch and its slot is cleared: the apply writes a
                 // touching pair's advanced shear back, and an open pair's history stays deleted. The
@@ -333,22 +368,21 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
                 // +0.0 make -0.0 only through an underflow in the Coulomb cap), and both are no
                 // history to the law. Without a list of the open pairs, a test of each one's history
                 // after the apply, and the shear's gather in the second pass, the two-pass sweep ran
-                // 6-8 % faster (in-process A/B, docs/performance.md).
+                // 6-8 % faster (in-process A/B, docs/performance.md). Tried again without the test
+                // (the open pairs listed, their histories cleared at the flush, the touching pairs'
+                // read in the second pass): the sweep level, 10 steps in one run 2-4 % slower.
                 const Vec3 shear = get3(a.history, h);
                 b.sx[k] = shear.x;
                 b.sy[k] = shear.y;
                 b.sz[k] = shear.z;
                 set3(a.history, h, {0.0, 0.0, 0.0});
               }
+              b.dx[k] = del.x;
+              b.dy[k] = del.y;
+              b.dz[k] = del.z;
+              b.radsum[k] = radsum;
+              const bool touching = !(rsq >= radsum * radsum);  // as the one-pass test: NaN counts as touching
               b.pairs = k + static_cast<int>(touching);
-              // The row's record, written at each of its slots and kept after the last (no branch).
-              const bool last = e + 1 == a.owned_offset[i + 1];
-              b.row_owner[b.rows] = i;
-              b.row_end[b.rows] = b.pairs;
-              b.row_done[b.rows] = true;
-              b.rows += static_cast<int>(last);
-              row_open = !last;
-              open_owner = i;
             }
           }
         } else {
@@ -376,7 +410,7 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
                 flush();
               }
               const int k = b.pairs++;
-              put_separation(b, k, h, j, del, rsq, radsum);
+              put_separation(b, k, h, j, del, radsum);
               b.mi[k] = mi;
               b.mj[k] = a.mass[j];
               const Vec3 vr = vi - get3(a.v, j);
@@ -399,6 +433,7 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
           }
         }
         flush();
+        if (TwoPass && row_owner >= 0) commit_row(row_owner, fi, lever_i);  // the slab's last row
         if (touched != nullptr) Kokkos::atomic_add(touched, slab_touching);  // once per slab
       },
       after);
