@@ -38,7 +38,8 @@ add_executable(kdem_tests
   test_sweep_schedule.cpp
   test_slab_coloring.cpp
   test_colored_sweep.cpp
-  test_contact_list.cpp)
+  test_contact_list.cpp
+  test_walls_lanes.cpp)
 target_include_directories(kdem_tests PRIVATE ${CATCH2_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}
                                              ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(kdem_tests PRIVATE kdem_core kdem_test_golden)

@@ -1,7 +1,7 @@
 #pragma once
 // hooke_history_contact (contact_hooke_history.hpp) on W contacts at once, for the CPU pair sweep.
 // Every lane computes the scalar law's expressions in the scalar law's order, so each lane's result
-// has the scalar law's bits (tests/test_contact_lanes.cpp checks this over all of its branches);
+// has the scalar law's bits (tests/test_pair_batched.cpp checks this over all of its branches);
 // a change to one of the two laws must be made in both. Lanes whose contact is open compute
 // garbage that the caller drops.
 #include "kdem/contact_hooke_history.hpp"
@@ -60,6 +60,23 @@ inline ContactForces hooke_history_contact(const HookeParams& p, const V3& del, 
   out.force = out.force + fs;
   out.torque_lever = rinv * cross(del, fs);
   return out;
+}
+
+// The law's results for lanes [k, k + W) into a batch's columns fx, fy, fz (force), and with
+// friction lx, ly, lz (torque lever) and sx, sy, sz (the advanced shear).
+template <bool Friction, class Batch>
+inline void store_results(Batch& b, int k, const ContactForces& cf, const V3& shear) {
+  store(b.fx, k, cf.force.x);
+  store(b.fy, k, cf.force.y);
+  store(b.fz, k, cf.force.z);
+  if (Friction) {
+    store(b.lx, k, cf.torque_lever.x);
+    store(b.ly, k, cf.torque_lever.y);
+    store(b.lz, k, cf.torque_lever.z);
+    store(b.sx, k, shear.x);
+    store(b.sy, k, shear.y);
+    store(b.sz, k, shear.z);
+  }
 }
 
 }  // namespace kdem::lanes

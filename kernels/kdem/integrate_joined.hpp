@@ -8,6 +8,7 @@
 // at the velocities of the completed step.
 #include "kdem/integrate.hpp"
 #include "kdem/walls.hpp"
+#include "kdem/walls_lanes.hpp"
 
 namespace kdem {
 
@@ -81,12 +82,9 @@ struct SeamBlocks {
   double seam_flat(const KickChunk<Rotation>& chunk, double running_max) const {
     const int first = chunk.begin, m = chunk.end - chunk.begin, m3 = 3 * m;
     constexpr int kMax3 = 3 * KickChunk<Rotation>::kSize;
-    if (with_walls) {
-      for (int i = first; i < chunk.end; ++i) {
-        const int near = near_walls(i);
-        if (near != 0) wall_sum(i, near);
-      }
-    }
+    // The chunk's wall contacts with the law on lanes (walls_lanes.hpp), the same bits as wall_sum.
+    if (with_walls)
+      add_chunk_wall_forces_on_lanes<WallFriction, KickChunk<Rotation>::kSize>(wall_sum, near_walls, first, chunk.end);
     double dtfm3[kMax3], dtirotate3[kMax3];  // each particle's factor for each of its components
     for (int k = 0; k < m; ++k) dtfm3[3 * k] = dtfm3[3 * k + 1] = dtfm3[3 * k + 2] = chunk.dtfm[k];
     if (Rotation)

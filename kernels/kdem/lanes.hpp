@@ -7,6 +7,8 @@
 // Host code only: included where KDEM_CPU_LANES (kdem/types.hpp) is set, never in a device build.
 #include <immintrin.h>
 
+#include <cstring>
+
 namespace kdem::lanes {
 
 #if defined(__AVX512F__)
@@ -28,6 +30,13 @@ inline D sqrt(D a) { return (D)_mm_sqrt_pd((__m128d)a); }
 #endif
 
 inline D broadcast(double s) { return D{} + s; }
+// W consecutive doubles from a + k, and back (unaligned; memcpy compiles to one vector move).
+inline D load(const double* a, int k) {
+  D v;
+  std::memcpy(&v, a + k, sizeof v);
+  return v;
+}
+inline void store(double* a, int k, D v) { std::memcpy(a + k, &v, sizeof v); }
 // |a| by clearing the sign bit, as fabs does (a select on a < 0 would keep -0.0).
 inline D abs(D a) { return (D)((M)a & (M{} + 0x7fffffffffffffffLL)); }
 

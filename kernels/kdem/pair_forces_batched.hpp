@@ -10,7 +10,6 @@
 #include "kdem/types.hpp"
 
 #if KDEM_CPU_LANES
-#include <cstring>
 #include <stdexcept>
 #include <type_traits>
 
@@ -116,12 +115,6 @@ inline void set3(double* a, int i, const Vec3& u) {
   a[3 * i + 2] = u.z;
 }
 
-inline lanes::D load(const double* a, int k) {
-  lanes::D v;
-  std::memcpy(&v, a + k, sizeof v);
-  return v;
-}
-inline void store(double* a, int k, lanes::D v) { std::memcpy(a + k, &v, sizeof v); }
 
 // A pair's slot, partner and separation, into the batch's place k.
 inline void put_separation(ContactBatch& b, int k, int e, int j, const Vec3& del, double radsum) {
@@ -180,17 +173,7 @@ inline void evaluate(ContactBatch& b, const HookeParams& hp, double dt, bool upd
     }
     const ContactForces cf = lanes::hooke_history_contact<Friction>(hp, del, dot(del, del), load(b.radsum, k),
                                                                     v_rel, w_sum, meff, dt, update_history, shear);
-    store(b.fx, k, cf.force.x);
-    store(b.fy, k, cf.force.y);
-    store(b.fz, k, cf.force.z);
-    if (Friction) {
-      store(b.lx, k, cf.torque_lever.x);
-      store(b.ly, k, cf.torque_lever.y);
-      store(b.lz, k, cf.torque_lever.z);
-      store(b.sx, k, shear.x);
-      store(b.sy, k, shear.y);
-      store(b.sz, k, shear.z);
-    }
+    lanes::store_results<Friction>(b, k, cf, shear);
   }
 }
 
