@@ -219,7 +219,10 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
             if (b.pairs == 0) return;
             gather_kinematics<Friction>(b, a);
             evaluate<Friction>(b, contact, dt, update_history);
-            Vec3 row_f = fi, row_lever = lever_i;  // in registers, as below
+            // The row's sums in registers, as below. The pair's part is written out here and below:
+            // shared through a lambda that took the sums by reference, a 1000-step run of the 60k bed
+            // ran 5 % slower (3 rounds alternating).
+            Vec3 row_f = fi, row_lever = lever_i;
             int owner = row_owner;
             for (int k = 0; k < b.pairs; ++k) {
               const int i = b.owner[k], j = b.partner[k];
