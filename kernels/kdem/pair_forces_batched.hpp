@@ -343,8 +343,7 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
               // Written whether or not the pair touches; kept (the batch advanced) only if it does.
               const int h = a.entry != nullptr ? a.entry[e] : e;  // the pair's history
               const int k = b.pairs;
-              b.slot[k] = h;
-              b.partner[k] = j;
+              put_separation(b, k, h, j, del, radsum);
               b.owner[k] = i;
               if (Friction) {
                 // The pair's history moves into the batch and its slot is cleared: the apply writes a
@@ -363,10 +362,6 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
                 b.sz[k] = shear.z;
                 set3(a.history, h, {0.0, 0.0, 0.0});
               }
-              b.dx[k] = del.x;
-              b.dy[k] = del.y;
-              b.dz[k] = del.z;
-              b.radsum[k] = radsum;
               const bool touching = !(rsq >= radsum * radsum);  // as the one-pass test: NaN counts as touching
               b.pairs = k + static_cast<int>(touching);
             }
