@@ -185,6 +185,22 @@ void check_sweeps_match_pair_by_pair(const Simulation& sim) {
       CHECK(bitwise_equal(a.torque, b.torque));
       CHECK(bitwise_equal(a.history, b.history));
     }
+    // Over a contact list (the engine's default, and the path of the large beds): its pairs name
+    // their histories through `entry`, which the two-pass gather reads on a path of its own.
+    for (const BatchGather gather : gathers) {
+      INFO("over a contact list, gather in " << (gather == BatchGather::one_pass ? "one pass" : "two passes"));
+      ContactList contacts;
+      const double margin = sim.settings().skin / kContactMarginPerSkin;
+      const SweepResult c = run_sweeps<true>(sim, list, 3, [&](auto& p, auto& box, auto& l, auto&&... rest) {
+        if (contacts.owned_offset.extent(0) == 0) refresh_contact_list(contacts, p, box, l, margin);
+        GatherChoice choice = GatherChoice::fixed(gather);
+        compute_pair_forces_colored_batched<true>(p, box, l, rest..., ForceStart::reset, &choice, &contacts);
+      });
+      REQUIRE(contacts.pairs < static_cast<long>(list.owned_pairs.extent(0)));  // some pairs left out
+      CHECK(bitwise_equal(a.f, c.f));
+      CHECK(bitwise_equal(a.torque, c.torque));
+      CHECK(bitwise_equal(a.history, c.history));
+    }
   }
   {
     INFO("frictionless: forces");

@@ -310,61 +310,78 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
             const int e_begin = a.owned_offset[a.sorted[s]];
             const int e_end = a.owned_offset[a.sorted[run_end - 1] + 1];
             s = run_end;
-            for (int e = e_begin; e < e_end; ++e) {
-              if (b.pairs == ContactBatch::kPairs) flush();  // full: a row may go on in the next batch
-              const int i = a.owner[e];
-              const int j = a.pairs[2 * e];
-              // The position and radius of the partner kPartnerLookahead slots on, which this pass
-              // reads then. This pass waits on the partners' lines more than on its instructions: the
-              // same pass written on AVX-512 lanes (gathers, compressed stores) ran 8-10 % slower than
-              // this loop, and only level with it once it prefetched the partners too. A row's
-              // partners lie up to a slab (about 950 particles) before or after it. In in-process A/Bs
-              // on the untiled 60k bed the two-pass sweep's median ran 0.5-4 % faster in 8 of 8
-              // rounds, and 10 steps in one run 2-4 % in 3 of 3 (docs/performance.md).
-              if (e + kPartnerLookahead < e_end) {
-                const int ahead = a.pairs[2 * (e + kPartnerLookahead)];
-                __builtin_prefetch(a.x + 3 * ahead);
-                __builtin_prefetch(a.radius + ahead);
+            // The run's slots, with the batch's count in a local and the history's index taken
+            // without a test per slot: with b.pairs and the test, GCC kept the slot index in memory
+            // (an add to the stack per slot, on the loop's chain) and stored the count at every slot.
+            // 1000-step runs of the untiled 60k bed, alternating, 4 rounds: 3.47-3.52e7 against
+            // 3.36-3.45e7 particle-steps/s (docs/performance.md).
+            auto sweep_slots = [&](auto with_entry) {
+              int npairs = b.pairs;
+              for (int e = e_begin; e < e_end; ++e) {
+                if (npairs == ContactBatch::kPairs) {  // full: a row may go on in the next batch
+                  b.pairs = npairs;
+                  flush();
+                  npairs = b.pairs;
+                }
+                const int i = a.owner[e];
+                const int j = a.pairs[2 * e];
+                // The position and radius of the partner kPartnerLookahead slots on, which this pass
+                // reads then. This pass waits on the partners' lines more than on its instructions: the
+                // same pass written on AVX-512 lanes (gathers, compressed stores) ran 8-10 % slower than
+                // this loop, and only level with it once it prefetched the partners too. A row's
+                // partners lie up to a slab (about 950 particles) before or after it. In in-process A/Bs
+                // on the untiled 60k bed the two-pass sweep's median ran 0.5-4 % faster in 8 of 8
+                // rounds, and 10 steps in one run 2-4 % in 3 of 3 (docs/performance.md).
+                if (e + kPartnerLookahead < e_end) {
+                  const int ahead = a.pairs[2 * (e + kPartnerLookahead)];
+                  __builtin_prefetch(a.x + 3 * ahead);
+                  __builtin_prefetch(a.radius + ahead);
+                }
+                // The partner's lines that the second pass and the apply read and write, asked for a
+                // batch ahead of them. In an in-process A/B on the untiled 60k bed the sweep's median
+                // ran 4-6 % faster and a 10-step run's 4-5 % in 4 of 4 rounds, the best times level
+                // (docs/performance.md).
+                __builtin_prefetch(a.v + 3 * j);
+                __builtin_prefetch(a.mass + j);
+                __builtin_prefetch(a.f + 3 * j, 1);
+                if (Friction) {
+                  __builtin_prefetch(a.omega + 3 * j);
+                  __builtin_prefetch(a.torque + 3 * j, 1);
+                }
+                const Vec3 del = bx.apply_image(get3(a.x, i) - get3(a.x, j), a.pairs[2 * e + 1]);
+                const double rsq = dot(del, del);
+                const double radsum = a.radius[i] + a.radius[j];
+                // Written whether or not the pair touches; kept (the batch advanced) only if it does.
+                const int h = decltype(with_entry)::value ? a.entry[e] : e;  // the pair's history
+                const int k = npairs;
+                put_separation(b, k, h, j, del, radsum);
+                b.owner[k] = i;
+                if (Friction) {
+                  // The pair's history moves into the batch and its slot is cleared: the apply writes a
+                  // touching pair's advanced shear back, and an open pair's history stays deleted. The
+                  // loop per particle deletes only a history that is not zero, so the bits differ only
+                  // where an open pair's history is -0.0 (the law's updates of a history that starts at
+                  // +0.0 make -0.0 only through an underflow in the Coulomb cap), and both are no
+                  // history to the law. Without a list of the open pairs, a test of each one's history
+                  // after the apply, and the shear's gather in the second pass, the two-pass sweep ran
+                  // 6-8 % faster (in-process A/B, docs/performance.md). Tried again without the test
+                  // (the open pairs listed, their histories cleared at the flush, the touching pairs'
+                  // read in the second pass): the sweep level, 10 steps in one run 2-4 % slower.
+                  const Vec3 shear = get3(a.history, h);
+                  b.sx[k] = shear.x;
+                  b.sy[k] = shear.y;
+                  b.sz[k] = shear.z;
+                  set3(a.history, h, {0.0, 0.0, 0.0});
+                }
+                const bool touching = !(rsq >= radsum * radsum);  // as the one-pass test: NaN counts as touching
+                npairs = k + static_cast<int>(touching);
               }
-              // The partner's lines that the second pass and the apply read and write, asked for a
-              // batch ahead of them. In an in-process A/B on the untiled 60k bed the sweep's median
-              // ran 4-6 % faster and a 10-step run's 4-5 % in 4 of 4 rounds, the best times level
-              // (docs/performance.md).
-              __builtin_prefetch(a.v + 3 * j);
-              __builtin_prefetch(a.mass + j);
-              __builtin_prefetch(a.f + 3 * j, 1);
-              if (Friction) {
-                __builtin_prefetch(a.omega + 3 * j);
-                __builtin_prefetch(a.torque + 3 * j, 1);
-              }
-              const Vec3 del = bx.apply_image(get3(a.x, i) - get3(a.x, j), a.pairs[2 * e + 1]);
-              const double rsq = dot(del, del);
-              const double radsum = a.radius[i] + a.radius[j];
-              // Written whether or not the pair touches; kept (the batch advanced) only if it does.
-              const int h = a.entry != nullptr ? a.entry[e] : e;  // the pair's history
-              const int k = b.pairs;
-              put_separation(b, k, h, j, del, radsum);
-              b.owner[k] = i;
-              if (Friction) {
-                // The pair's history moves into the batch and its slot is cleared: the apply writes a
-                // touching pair's advanced shear back, and an open pair's history stays deleted. The
-                // loop per particle deletes only a history that is not zero, so the bits differ only
-                // where an open pair's history is -0.0 (the law's updates of a history that starts at
-                // +0.0 make -0.0 only through an underflow in the Coulomb cap), and both are no
-                // history to the law. Without a list of the open pairs, a test of each one's history
-                // after the apply, and the shear's gather in the second pass, the two-pass sweep ran
-                // 6-8 % faster (in-process A/B, docs/performance.md). Tried again without the test
-                // (the open pairs listed, their histories cleared at the flush, the touching pairs'
-                // read in the second pass): the sweep level, 10 steps in one run 2-4 % slower.
-                const Vec3 shear = get3(a.history, h);
-                b.sx[k] = shear.x;
-                b.sy[k] = shear.y;
-                b.sz[k] = shear.z;
-                set3(a.history, h, {0.0, 0.0, 0.0});
-              }
-              const bool touching = !(rsq >= radsum * radsum);  // as the one-pass test: NaN counts as touching
-              b.pairs = k + static_cast<int>(touching);
-            }
+              b.pairs = npairs;
+            };
+            if (a.entry != nullptr)
+              sweep_slots(std::true_type{});
+            else
+              sweep_slots(std::false_type{});
           }
         } else {
           for (int s = begin; s < end; ++s) {
