@@ -116,6 +116,14 @@ inline void set3(double* a, int i, const Vec3& u) {
 }
 
 
+// A row's sums into its owner's force and torque (torque_i = -r_i T, contact_hooke_history.hpp).
+template <bool Friction>
+inline void commit_row_sums(double* __restrict f, double* __restrict torque, const double* __restrict radius, int i,
+                            const Vec3& row_f, const Vec3& row_lever) {
+  set3(f, i, get3(f, i) + row_f);
+  if (Friction) set3(torque, i, get3(torque, i) - radius[i] * row_lever);
+}
+
 // A pair's slot, partner and separation, into the batch's place k.
 inline void put_separation(ContactBatch& b, int k, int e, int j, const Vec3& del, double radsum) {
   b.slot[k] = e;
@@ -201,10 +209,6 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
         // Two passes: the owner of the row being applied (-1: none yet), whose sums are committed
         // once a touching pair of another owner comes, or at the slab's end.
         int row_owner = -1;
-        auto commit_row = [&](int i, const Vec3& row_f, const Vec3& row_lever) {
-          set3(a.f, i, get3(a.f, i) + row_f);
-          if (Friction) set3(a.torque, i, get3(a.torque, i) - a.radius[i] * row_lever);
-        };
         auto flush = [&]() {
           slab_touching += b.pairs;
           if constexpr (TwoPass) {
@@ -219,6 +223,15 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
             if (b.pairs == 0) return;
             gather_kinematics<Friction>(b, a);
             evaluate<Friction>(b, contact, dt, update_history);
+            // The apply's arrays in locals, taken after the law: GCC does not inline this lambda, and
+            // through the slab's closure each row's commit loaded its array's address along a chain of
+            // three loads. Taken before the law, they did not help. 1000-step runs of the untiled 60k
+            // bed, alternating: 3.56-3.57e7 particle-steps/s so, 3.45-3.50e7 without (3 rounds);
+            // 3.47-3.51e7 taken before the law (4 rounds) (docs/performance.md).
+            double* __restrict const f = a.f;
+            double* __restrict const torque = a.torque;
+            double* __restrict const history = a.history;
+            const double* __restrict const radius = a.radius;
             // The row's sums in registers, as below. The pair's part is written out here and below:
             // shared through a lambda that took the sums by reference, a 1000-step run of the 60k bed
             // ran 5 % slower (3 rounds alternating).
@@ -227,19 +240,19 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
             for (int k = 0; k < b.pairs; ++k) {
               const int i = b.owner[k], j = b.partner[k];
               if (i != owner) {
-                if (owner >= 0) commit_row(owner, row_f, row_lever);
+                if (owner >= 0) commit_row_sums<Friction>(f, torque, radius, owner, row_f, row_lever);
                 row_f = {0.0, 0.0, 0.0};
                 row_lever = {0.0, 0.0, 0.0};
                 owner = i;
               }
-              if (Friction) set3(a.history, b.slot[k], {b.sx[k], b.sy[k], b.sz[k]});
+              if (Friction) set3(history, b.slot[k], {b.sx[k], b.sy[k], b.sz[k]});
               const Vec3 fk = {b.fx[k], b.fy[k], b.fz[k]};
               row_f += fk;
-              set3(a.f, j, get3(a.f, j) - fk);
+              set3(f, j, get3(f, j) - fk);
               if (Friction) {
                 const Vec3 lk = {b.lx[k], b.ly[k], b.lz[k]};
                 row_lever += lk;
-                set3(a.torque, j, get3(a.torque, j) - a.radius[j] * lk);
+                set3(torque, j, get3(torque, j) - radius[j] * lk);
               }
             }
             fi = row_f;
@@ -249,6 +262,8 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
             return;
           }
           if (b.pairs > 0) evaluate<Friction>(b, contact, dt, update_history);
+          // This apply (the CPU hopper's) keeps the closure's arrays: with them in locals as above, a
+          // hopper replica ran 35.5-35.7 s against 34.6-34.8 s (3 rounds, alternating).
           // The row's sums in locals for the loop, so that they stay in registers (through the
           // lambda's reference GCC kept them in memory, a chain of store-to-load forwards per pair).
           Vec3 row_f = fi, row_lever = lever_i;
@@ -268,7 +283,7 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
               }
             }
             if (b.row_done[r]) {
-              commit_row(i, row_f, row_lever);
+              commit_row_sums<Friction>(a.f, a.torque, a.radius, i, row_f, row_lever);
               row_f = {0.0, 0.0, 0.0};
               row_lever = {0.0, 0.0, 0.0};
             }
@@ -431,7 +446,8 @@ double sweep(const Particles& p, const Box& box, const NeighborList& list, const
           }
         }
         flush();
-        if (TwoPass && row_owner >= 0) commit_row(row_owner, fi, lever_i);  // the slab's last row
+        if (TwoPass && row_owner >= 0)  // the slab's last row
+          commit_row_sums<Friction>(a.f, a.torque, a.radius, row_owner, fi, lever_i);
         if (touched != nullptr) Kokkos::atomic_add(touched, slab_touching);  // once per slab
       },
       after);
