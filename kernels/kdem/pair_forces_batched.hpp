@@ -115,7 +115,6 @@ inline void set3(double* a, int i, const Vec3& u) {
   a[3 * i + 2] = u.z;
 }
 
-
 // A row's sums into its owner's force and torque (torque_i = -r_i T, contact_hooke_history.hpp).
 template <bool Friction>
 inline void commit_row_sums(double* __restrict f, double* __restrict torque, const double* __restrict radius, int i,
